@@ -36,6 +36,12 @@ pub enum Error {
         count: usize,
         limit: usize,
     },
+    #[error("{count} {what}, more than the limit of {limit}")]
+    TooMany {
+        what: &'static str,
+        count: usize,
+        limit: usize,
+    },
     #[error("{what} is {size} bytes, more than the limit of {limit}")]
     TooLarge {
         what: &'static str,
@@ -67,7 +73,9 @@ impl Error {
             | Error::NothingLeft { .. }
             | Error::InvalidArgument { .. }
             | Error::Unknown { .. } => ErrorKind::InvalidArgument,
-            Error::TooManyPoints { .. } | Error::TooLarge { .. } => ErrorKind::PayloadTooLarge,
+            Error::TooManyPoints { .. } | Error::TooMany { .. } | Error::TooLarge { .. } => {
+                ErrorKind::PayloadTooLarge
+            }
             Error::Unsupported { .. } => ErrorKind::Unprocessable,
             Error::NotFound { .. } => ErrorKind::NotFound,
             Error::Internal(_) => ErrorKind::Internal,
@@ -82,7 +90,7 @@ impl Error {
             Error::NoFinitePoints { .. } => "no_finite_points",
             Error::NothingLeft { .. } => "empty_after_preprocessing",
             Error::TooManyPoints { .. } => "too_many_points",
-            Error::TooLarge { .. } => "too_large",
+            Error::TooMany { .. } | Error::TooLarge { .. } => "too_large",
             Error::InvalidArgument { .. } => "invalid_argument",
             Error::Unknown { .. } => "unknown_name",
             Error::Unsupported { .. } => "unsupported",

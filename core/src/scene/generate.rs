@@ -270,7 +270,7 @@ mod tests {
                     ObjectShape::Box(_) => prop_assert_eq!(vertical, 1),
                     ObjectShape::Cylinder(_) => prop_assert!(!(1e-12..=1.0 - 1e-12).contains(&y_up)),
                     ObjectShape::Capsule(_) => prop_assert!(y_up < 1e-12),
-                    ObjectShape::Sphere(_) => {}
+                    ObjectShape::Sphere(_) | ObjectShape::Mesh(_) => {}
                 }
                 for b in &scene.objects[i + 1..] {
                     let d = query::distance(&a.pose, a.shape.as_shape(), &b.pose, b.shape.as_shape())

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cloud::io::Intrinsics;
 use crate::error::{Error, Result};
-use crate::math::{Pose, Real, Vector, pose_from_row_major, pose_to_row_major};
+use crate::math::{Point, Pose, Real, Vector, pose_from_row_major, pose_to_row_major};
 use crate::scene::description::{Camera, Scene, SceneFrame, Table};
 use crate::scene::shape::{Label, ObjectShape, SceneObject};
 
@@ -99,10 +99,25 @@ struct ObjectDto {
 #[derive(Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 enum ShapeDto {
-    Box { half_extents: [Real; 3] },
-    Cylinder { radius: Real, half_height: Real },
-    Sphere { radius: Real },
-    Capsule { radius: Real, half_height: Real },
+    Box {
+        half_extents: [Real; 3],
+    },
+    Cylinder {
+        radius: Real,
+        half_height: Real,
+    },
+    Sphere {
+        radius: Real,
+    },
+    Capsule {
+        radius: Real,
+        half_height: Real,
+    },
+    /// Inline triangle mesh in the object's frame (outward faces).
+    Mesh {
+        vertices: Vec<[Real; 3]>,
+        faces: Vec<[u32; 3]>,
+    },
 }
 
 impl Scene {
@@ -226,6 +241,10 @@ fn object_dto(o: &SceneObject) -> ObjectDto {
             radius: c.radius,
             half_height: c.half_height(),
         },
+        ObjectShape::Mesh(m) => ShapeDto::Mesh {
+            vertices: m.vertices().iter().map(|v| v.coords.into()).collect(),
+            faces: m.indices().to_vec(),
+        },
     };
     ObjectDto {
         label: o.label,
@@ -253,6 +272,9 @@ fn parse_object(dto: ObjectDto) -> Result<SceneObject> {
             radius,
             half_height,
         } => ObjectShape::capsule(radius, half_height),
+        ShapeDto::Mesh { vertices, faces } => {
+            ObjectShape::mesh(vertices.into_iter().map(Point::from).collect(), faces)
+        }
     }?;
     Ok(SceneObject {
         pose: parse_pose(&format!("pose of object `{name}`"), &pose)?,

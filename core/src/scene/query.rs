@@ -56,7 +56,7 @@ impl Scene {
             TABLE_LABEL,
         );
         for o in &self.objects {
-            let d = o.shape.as_shape().distance_to_point(&o.pose, p, true);
+            let d = o.shape.distance_to_point(&o.pose, p);
             if d < best.0 {
                 best = (d, o.label);
             }
