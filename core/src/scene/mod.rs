@@ -2,6 +2,8 @@
 //! depth camera (the example scene, the benchmark and the training data come from here).
 
 pub mod description;
+pub mod functional;
+pub mod functional_scene;
 pub mod generate;
 pub mod json;
 pub mod noise;
@@ -9,8 +11,11 @@ pub mod query;
 mod raycast;
 pub mod render;
 pub mod shape;
+pub mod surface;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
+pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame};
+pub use functional_scene::{FunctionalScene, generate_functional};
 pub use generate::{GeneratorConfig, generate};
 pub use json::CloudRecord;
 pub use noise::{NoiseLevel, NoiseParams};
