@@ -1,5 +1,6 @@
-//! Constraints that filter grasp candidates: the scene constraints of eq. 2.12 (and, later, the
-//! task constraints of eq. 2.13).
+//! Constraints that filter grasp candidates: the scene constraints of eq. 2.12 and the task
+//! constraints of eq. 2.13.
 
 pub mod scene;
+pub mod task;
 pub mod visibility;
