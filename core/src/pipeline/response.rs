@@ -120,6 +120,18 @@ impl Timings {
         self.0.push((stage, ms));
     }
 
+    /// Total milliseconds recorded under `stage`, if it ran.
+    pub fn get(&self, stage: &str) -> Option<Real> {
+        let mut ms = self
+            .0
+            .iter()
+            .filter(|(s, _)| *s == stage)
+            .map(|(_, ms)| ms)
+            .peekable();
+        ms.peek()?;
+        Some(ms.sum())
+    }
+
     /// (stage, milliseconds) pairs.
     pub fn iter(&self) -> impl Iterator<Item = (&'static str, Real)> + '_ {
         self.0.iter().copied()

@@ -11,7 +11,7 @@ use super::sampling::voxel_subsample;
 use crate::cloud::PointCloud;
 use crate::cloud::index::PointIndex;
 use crate::error::{Error, Result};
-use crate::math::{Pose, Real};
+use crate::math::{Pose, Real, UnitVector};
 use crate::rng::SplitMix64;
 
 /// Scene clouds larger than this are refused before any work (the pipeline's decode limits
@@ -46,6 +46,22 @@ pub struct PpfMatchConfig {
     pub rescore: usize,
     /// How many hypotheses are returned, best score first.
     pub top_n: usize,
+    /// A known "up" of the object (see [`Upright`]): votes for poses that tip it over are
+    /// dropped before clustering.
+    pub upright: Option<Upright>,
+}
+
+/// The prior that an object stands on a known support plane (a table, the floor under a door):
+/// its model axis `model_up` must map within `max_tilt` of the scene's `scene_up` (the table
+/// normal). A single view of a nearly symmetric object cannot tell it from its upside-down twin:
+/// the twin fits the seen surface as well and its wrong side is the unseen one (on the benchmark's
+/// kettle views the flipped pose scored 0.40 against the true pose's 0.38). The support plane can.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Upright {
+    pub model_up: UnitVector,
+    pub scene_up: UnitVector,
+    /// Largest tilt (rad) between the posed `model_up` and `scene_up`.
+    pub max_tilt: Real,
 }
 
 impl Default for PpfMatchConfig {
@@ -59,6 +75,7 @@ impl Default for PpfMatchConfig {
             epsilon: 0.6,
             rescore: 30,
             top_n: 5,
+            upright: None,
         }
     }
 }
@@ -86,6 +103,14 @@ impl PpfMatchConfig {
                      positive",
                     self.cluster_translation, self.cluster_rotation, self.epsilon
                 ),
+            ));
+        }
+        if let Some(u) = &self.upright
+            && !(u.max_tilt.is_finite() && u.max_tilt > 0.0)
+        {
+            return Err(Error::invalid(
+                "ppf upright",
+                format!("max_tilt must be positive, got {}", u.max_tilt),
             ));
         }
         Ok(())
@@ -206,10 +231,13 @@ fn vote(
         for &(votes, cell) in &peaks {
             let (reference, bin) = (cell / bins, cell % bins);
             let alpha = -std::f64::consts::PI + (bin as Real + 0.5) * step;
-            candidates.push(Candidate {
-                pose: pose_from_vote(&model.frames[reference], &frame, alpha),
-                votes,
-            });
+            let pose = pose_from_vote(&model.frames[reference], &frame, alpha);
+            if let Some(u) = &config.upright
+                && (pose.rotation * u.model_up).dot(&u.scene_up) < u.max_tilt.cos()
+            {
+                continue;
+            }
+            candidates.push(Candidate { pose, votes });
         }
     }
     candidates

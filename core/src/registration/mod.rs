@@ -18,7 +18,7 @@ mod tests;
 pub use icp::{IcpConfig, IcpMethod, IcpResult, IcpTarget, icp};
 pub use kabsch::rigid_transform;
 pub use matching::{
-    MAX_SCENE_POINTS, MIN_SCENE_POINTS, PoseHypothesis, PpfMatchConfig, match_scene,
+    MAX_SCENE_POINTS, MIN_SCENE_POINTS, PoseHypothesis, PpfMatchConfig, Upright, match_scene,
 };
 pub use ppf::{
     MAX_MODEL_POINTS, MAX_SAMPLED_MODEL_POINTS, MIN_SAMPLED_MODEL_POINTS, PpfConfig, PpfModel,

@@ -12,7 +12,7 @@ use crate::rng::SplitMix64;
 
 /// The fine ICP pass uses at most this many model points (every k-th beyond it): a denser
 /// model does not make the pose better than the scene's own sampling allows.
-pub const MAX_ICP_MODEL_POINTS: usize = 20_000;
+pub const MAX_ICP_MODEL_POINTS: usize = 5_000;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RegistrationConfig {
