@@ -322,6 +322,11 @@ components:
           type: number
           format: double
           description: In [0, 1].
+        trajectory:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Trajectory'
+            description: That trajectory, present only when the request set `robot.return_trajectory`.
         width:
           type: number
           format: double
@@ -451,6 +456,13 @@ components:
           - string
           - 'null'
           description: '`network` (default) or `geometric`.'
+        prefer_low_energy:
+          type:
+          - boolean
+          - 'null'
+          description: |-
+            Energy as the ranking's tie-breaker: among returned grasps whose scores are within 0.05
+            of the best remaining one, lower `energy_j` first (README "API"); default false.
         robot:
           oneOf:
           - type: 'null'
@@ -577,12 +589,25 @@ components:
           description: Current joints (rad); default the standby pose (0, −π/2, π/2, −π/2, −π/2, 0).
           maxItems: 6
           minItems: 6
+        return_trajectory:
+          type:
+          - boolean
+          - 'null'
+          description: Return each grasp's sampled trajectory (`grasps[].trajectory`); default false.
         tcp_offset:
           type:
           - number
           - 'null'
           format: double
           description: Flange-to-TCP distance along the flange z axis (m), in (0, 0.5]; default 0.145.
+        trajectory_rate_hz:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Its sample rate (Hz), in [1, 1000]; default 100. Only with `return_trajectory: true`,
+            and `trajectory_rate_hz × max_grasps` ≤ 5000.
       additionalProperties: false
     Status:
       type: object
@@ -602,6 +627,78 @@ components:
           type: string
           description: '`pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.'
       additionalProperties: false
+    Trajectory:
+      type: object
+      description: |-
+        Samples of the 1 kHz trajectory the energy is computed on: the first is the request's
+        `joint_state`, the last the grasp's `joints`, and every segment boundary is one of them.
+      required:
+      - sample_rate_hz
+      - times_s
+      - positions
+      - velocities
+      - segments
+      properties:
+        positions:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: Joint positions per sample (rad).
+        sample_rate_hz:
+          type: number
+          format: double
+          description: The requested rate (Hz); samples are 1/rate apart except next to segment boundaries.
+        segments:
+          type: array
+          items:
+            $ref: '#/components/schemas/TrajectorySegment'
+          description: '`to_pre_grasp`, `approach`, `close`, in this order.'
+        times_s:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Time of each sample from the start (s).
+        velocities:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: Joint velocities per sample (rad/s).
+    TrajectorySegment:
+      type: object
+      description: |-
+        One part of a trajectory; `first_sample` and `last_sample` index its samples (both included;
+        a segment's `last_sample` is the next one's `first_sample`).
+      required:
+      - kind
+      - start_s
+      - end_s
+      - first_sample
+      - last_sample
+      properties:
+        end_s:
+          type: number
+          format: double
+        first_sample:
+          type: integer
+          format: int32
+          minimum: 0
+        kind:
+          type: string
+          description: '`to_pre_grasp`, `approach` or `close`.'
+        last_sample:
+          type: integer
+          format: int32
+          minimum: 0
+        start_s:
+          type: number
+          format: double
     Workspace:
       type: object
       required:

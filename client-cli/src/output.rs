@@ -116,6 +116,7 @@ mod tests {
                 energy_j: Some(8.125),
                 duration_s: Some(2.5),
                 peak_torque_nm: Some([1.0; 6]),
+                trajectory: None,
             }],
             rejected: OrderedMap(vec![
                 ("too_wide".into(), 2),

@@ -91,6 +91,7 @@ async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         viewpoint: None,
         clearance: None,
         robot: None,
+        prefer_low_energy: None,
     };
     let endpoint = format!("{}/plan", url.trim_end_matches('/'));
     let response = reqwest::Client::new()
@@ -184,6 +185,7 @@ pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
                 energy_j,
                 duration_s,
                 peak_torque_nm,
+                trajectory,
             } = g;
             // proto3 has no null: an empty joint list means no robot check ran.
             let robot = !joints.is_empty();
@@ -200,6 +202,7 @@ pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
                 peak_torque_nm: robot
                     .then(|| array("peak_torque_nm", peak_torque_nm))
                     .transpose()?,
+                trajectory: trajectory.map(dto::Trajectory::try_from).transpose()?,
             })
         })
         .collect::<Result<_>>()?;

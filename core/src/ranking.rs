@@ -110,6 +110,38 @@ pub fn rank_with<T>(
         .collect()
 }
 
+/// Score difference below which [`prefer_low_energy`] treats two grasps as tied: 0.05 of the
+/// [0, 1] score, about the spread of scores of one contact's neighboring candidates (a few mm
+/// or a few degrees apart), where a score difference says little and the motion cost is a
+/// better reason to choose.
+pub const ENERGY_TIE_TOLERANCE: Real = 0.05;
+
+/// Energy as a tie-breaker (issue 6, item 5) over a list already in ranking order (best score
+/// first). The list is cut into groups from the top: a group is the first remaining item and
+/// every following item whose score is within `tolerance` of that first item's score
+/// (s_first − s ≤ tolerance); each group is put in ascending energy (equal energies keep the
+/// score order), and the groups keep their order. So a grasp is only passed by one whose
+/// score is at most `tolerance` below the group head's, never by a clearly worse one, and the
+/// set of items is unchanged.
+pub fn prefer_low_energy<T>(
+    items: &mut [T],
+    tolerance: Real,
+    score: impl Fn(&T) -> Real,
+    energy: impl Fn(&T) -> Real,
+) {
+    let mut start = 0;
+    while start < items.len() {
+        let head = score(&items[start]);
+        let len = items[start..]
+            .iter()
+            .take_while(|item| head - score(item) <= tolerance)
+            .count()
+            .max(1);
+        items[start..start + len].sort_by(|a, b| energy(a).total_cmp(&energy(b)));
+        start += len;
+    }
+}
+
 fn is_duplicate(a: &Accepted, b: &Accepted, config: &RankingConfig) -> bool {
     center_distance(&a.grasp.pose, &b.grasp.pose) < config.min_distance
         && symmetric_angle(&a.grasp.pose, &b.grasp.pose) < config.min_angle
@@ -238,6 +270,44 @@ mod tests {
         assert_eq!(calls, 5);
         assert_eq!(rej.get(RejectReason::Unreachable), 2);
         assert_eq!(rej.get(RejectReason::BelowTopK), 3);
+    }
+
+    #[test]
+    fn energy_breaks_ties_only_within_the_tolerance() {
+        // (score, energy) in ranking order. Groups at tolerance 0.05: {0.90, 0.87, 0.86},
+        // {0.80, 0.78}, {0.60}.
+        let mut items = vec![
+            (0.90, 30.0),
+            (0.87, 10.0),
+            (0.86, 20.0),
+            (0.80, 5.0),
+            (0.78, 50.0),
+            (0.60, 1.0),
+        ];
+        prefer_low_energy(&mut items, 0.05, |x| x.0, |x| x.1);
+        assert_eq!(
+            items,
+            vec![
+                (0.87, 10.0),
+                (0.86, 20.0),
+                (0.90, 30.0),
+                (0.80, 5.0),
+                (0.78, 50.0),
+                (0.60, 1.0),
+            ]
+        );
+        // Tolerance 0 keeps the score order (distinct scores); equal energies keep it too.
+        let mut same = vec![(0.9, 1.0), (0.9, 1.0), (0.5, 0.0)];
+        let before = same.clone();
+        prefer_low_energy(&mut same, 0.0, |x| x.0, |x| x.1);
+        assert_eq!(same, before);
+        let mut distinct = vec![(0.9, 3.0), (0.8, 2.0), (0.7, 1.0)];
+        let before = distinct.clone();
+        prefer_low_energy(&mut distinct, 0.0, |x| x.0, |x| x.1);
+        assert_eq!(distinct, before);
+        // A wide tolerance sorts everything by energy.
+        prefer_low_energy(&mut distinct, 1.0, |x| x.0, |x| x.1);
+        assert_eq!(distinct, vec![(0.7, 1.0), (0.8, 2.0), (0.9, 3.0)]);
     }
 
     // Oracle: the grid must find exactly the duplicates an all-pairs greedy pass finds.

@@ -144,6 +144,7 @@ fn every_returned_grasp_carries_a_ur5_solution_that_reaches_it() {
     for planned in &response.grasps {
         let robot = planned
             .robot
+            .as_ref()
             .expect("every returned grasp has a robot plan");
         let want = request.robot.camera_to_base * planned.grasp.pose;
         let got = tcp_pose(&model, &robot.joints);

@@ -11,6 +11,7 @@ use grasp_core::math::{
     Point, Pose, Real, Vector, pose_from_row_major, pose_to_row_major, quaternion_wxyz,
 };
 use grasp_core::pipeline::{self as core, PlannerKind, RejectReason, TaskKind};
+use grasp_core::robot::{DEFAULT_RETURNED_RATE_HZ, SampledSegment, SampledTrajectory};
 use grasp_core::{Error, Result};
 
 use crate::pb;
@@ -33,6 +34,7 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             viewpoint,
             clearance,
             robot: robot_request,
+            prefer_low_energy,
         } = value;
         let cloud = cloud.ok_or_else(|| Error::invalid("cloud", "is required"))?;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
@@ -89,14 +91,19 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             camera_to_base,
             joint_state,
             tcp_offset,
+            return_trajectory,
+            trajectory_rate_hz,
         }) = robot_request
         {
-            request.robot = robot(
-                (!camera_to_base.is_empty()).then_some(&camera_to_base[..]),
-                (!joint_state.is_empty()).then_some(&joint_state[..]),
+            request.robot = robot(RobotFields {
+                camera_to_base: (!camera_to_base.is_empty()).then_some(&camera_to_base[..]),
+                joint_state: (!joint_state.is_empty()).then_some(&joint_state[..]),
                 tcp_offset,
-            )?;
+                return_trajectory,
+                trajectory_rate_hz,
+            })?;
         }
+        request.prefer_low_energy = prefer_low_energy;
         Ok(request)
     }
 }
@@ -229,13 +236,26 @@ pub fn obstacle(index: usize, pose_values: &[Real], size: &[Real]) -> Result<Ori
     })
 }
 
+/// The request's robot fields as both transports carry them (unset = `None` / `false`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RobotFields<'a> {
+    pub camera_to_base: Option<&'a [Real]>,
+    pub joint_state: Option<&'a [Real]>,
+    pub tcp_offset: Option<Real>,
+    pub return_trajectory: bool,
+    pub trajectory_rate_hz: Option<Real>,
+}
+
 /// The request's robot from its optional wire fields (unset keeps the SPEC default); range
 /// checks are [`core::RobotRequest::validate`]'s.
-pub fn robot(
-    camera_to_base: Option<&[Real]>,
-    joint_state: Option<&[Real]>,
-    tcp_offset: Option<Real>,
-) -> Result<core::RobotRequest> {
+pub fn robot(fields: RobotFields<'_>) -> Result<core::RobotRequest> {
+    let RobotFields {
+        camera_to_base,
+        joint_state,
+        tcp_offset,
+        return_trajectory,
+        trajectory_rate_hz,
+    } = fields;
     let mut robot = core::RobotRequest::default();
     if let Some(m) = camera_to_base {
         robot.camera_to_base = pose("robot.camera_to_base", m)?;
@@ -244,6 +264,16 @@ pub fn robot(
         robot.joint_state = exactly::<6>("robot.joint_state", q)?;
     }
     robot.tcp_offset = tcp_offset;
+    robot.trajectory_rate_hz = match (return_trajectory, trajectory_rate_hz) {
+        (true, rate) => Some(rate.unwrap_or(DEFAULT_RETURNED_RATE_HZ)),
+        (false, None) => None,
+        (false, Some(rate)) => {
+            return Err(Error::invalid(
+                "robot.trajectory_rate_hz",
+                format!("{rate} Hz given without robot.return_trajectory = true"),
+            ));
+        }
+    };
     Ok(robot)
 }
 
@@ -327,19 +357,21 @@ impl From<&core::PlannedGrasp> for pb::Grasp {
             robot,
         } = value;
         let grasp_core::grasp::Grasp { pose, width, score } = grasp;
-        let (joints, energy_j, duration_s, peak_torque_nm) = match robot {
+        let (joints, energy_j, duration_s, peak_torque_nm, trajectory) = match robot {
             Some(core::RobotPlan {
                 joints,
                 energy_j,
                 duration_s,
                 peak_torque_nm,
+                trajectory,
             }) => (
                 joints.to_vec(),
                 *energy_j,
                 *duration_s,
                 peak_torque_nm.to_vec(),
+                trajectory.as_ref().map(pb::Trajectory::from),
             ),
-            None => (Vec::new(), 0.0, 0.0, Vec::new()),
+            None => (Vec::new(), 0.0, 0.0, Vec::new(), None),
         };
         pb::Grasp {
             pose: pose_to_row_major(pose).to_vec(),
@@ -352,6 +384,43 @@ impl From<&core::PlannedGrasp> for pb::Grasp {
             energy_j,
             duration_s,
             peak_torque_nm,
+            trajectory,
+        }
+    }
+}
+
+impl From<&SampledTrajectory> for pb::Trajectory {
+    fn from(value: &SampledTrajectory) -> Self {
+        let SampledTrajectory {
+            sample_rate_hz,
+            times_s,
+            positions,
+            velocities,
+            segments,
+        } = value;
+        pb::Trajectory {
+            sample_rate_hz: *sample_rate_hz,
+            times_s: times_s.clone(),
+            positions: positions.iter().flatten().copied().collect(),
+            velocities: velocities.iter().flatten().copied().collect(),
+            segments: segments
+                .iter()
+                .map(
+                    |&SampledSegment {
+                         kind,
+                         first,
+                         last,
+                         start_s,
+                         end_s,
+                     }| pb::TrajectorySegment {
+                        kind: kind.as_str().to_owned(),
+                        start_s,
+                        end_s,
+                        first_sample: first as u32,
+                        last_sample: last as u32,
+                    },
+                )
+                .collect(),
         }
     }
 }

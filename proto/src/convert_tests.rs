@@ -157,6 +157,32 @@ fn depth_images_need_one_encoding() {
     assert!(err(p).contains("png16, f32"));
 }
 
+#[test]
+fn trajectory_and_energy_options_reach_the_domain_request() {
+    let mut p = request();
+    p.prefer_low_energy = true;
+    p.robot = Some(pb::RobotRequest {
+        return_trajectory: true,
+        ..Default::default()
+    });
+    let r = core::PlanRequest::try_from(p.clone()).unwrap();
+    assert!(r.prefer_low_energy);
+    assert_eq!(r.robot.trajectory_rate_hz, Some(100.0));
+    p.robot = Some(pb::RobotRequest {
+        return_trajectory: true,
+        trajectory_rate_hz: Some(250.0),
+        ..Default::default()
+    });
+    let r = core::PlanRequest::try_from(p.clone()).unwrap();
+    assert_eq!(r.robot.trajectory_rate_hz, Some(250.0));
+    // A rate without the flag is a mistake, not an ignored field.
+    p.robot = Some(pb::RobotRequest {
+        trajectory_rate_hz: Some(250.0),
+        ..Default::default()
+    });
+    assert!(err(p).contains("robot.return_trajectory"));
+}
+
 fn planned(pose: Pose) -> core::PlannedGrasp {
     let grasp = Grasp {
         pose,

@@ -14,4 +14,7 @@ pub use request::{Limits, PlanRequest, PlannerKind, TaskKind};
 pub use response::{
     CloudStats, ModelInfo, PlanResponse, PlannedGrasp, RejectReason, Rejections, Timings,
 };
-pub use robot::{MAX_TCP_OFFSET, RobotPlan, RobotRequest, default_camera_to_base, plan_grasp};
+pub use robot::{
+    MAX_TCP_OFFSET, MAX_TRAJECTORY_RATE_BUDGET, RobotPlan, RobotRequest, default_camera_to_base,
+    plan_grasp,
+};

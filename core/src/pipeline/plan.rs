@@ -12,7 +12,7 @@ use crate::pipeline::{
     RejectReason, Rejections, TaskKind, Timings, plan_grasp,
 };
 use crate::planner::{GeometricConfig, SceneView, generate_candidates};
-use crate::ranking::{RankingConfig, rank_with};
+use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
 use crate::rng::SplitMix64;
 
 /// Preprocessing parameters (SPEC pipeline step 2). Not per request: they are properties of the
@@ -222,7 +222,7 @@ impl Pipeline {
         let mut robot_ms = 0.0;
         let mut robot_error = None;
         let ranking_start = std::time::Instant::now();
-        let ranked = {
+        let mut ranked = {
             let config = RankingConfig {
                 max_grasps: request.max_grasps,
                 ..RankingConfig::default()
@@ -251,6 +251,14 @@ impl Pipeline {
         timings.record("robot", robot_ms);
         if let Some(e) = robot_error {
             return Err(e);
+        }
+        if request.prefer_low_energy {
+            prefer_low_energy(
+                &mut ranked,
+                ENERGY_TIE_TOLERANCE,
+                |(a, _)| a.score,
+                |(_, robot)| robot.energy_j,
+            );
         }
 
         let grasps = ranked

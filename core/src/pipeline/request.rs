@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{Aabb, OrientedBox, Plane};
 use crate::gripper::GripperGeometry;
 use crate::math::{Point, Real};
-use crate::pipeline::RobotRequest;
+use crate::pipeline::{MAX_TRAJECTORY_RATE_BUDGET, RobotRequest};
 
 /// What the grasp is for. Only `pick` is planned today; the functional tasks need the task
 /// constraints of eq. 2.13 and are refused with a clear error until they exist.
@@ -125,6 +125,10 @@ pub struct PlanRequest {
     pub clearance: Real,
     /// The robot every returned grasp must be reachable by.
     pub robot: RobotRequest,
+    /// Energy as the ranking's tie-breaker: among returned grasps whose scores lie within
+    /// [`crate::ranking::ENERGY_TIE_TOLERANCE`] of each other, lower energy (eq. 3.2) first
+    /// (the rule: [`crate::ranking::prefer_low_energy`]). Default off: score order.
+    pub prefer_low_energy: bool,
 }
 
 impl PlanRequest {
@@ -144,6 +148,7 @@ impl PlanRequest {
             viewpoint: Point::origin(),
             clearance: 0.005,
             robot: RobotRequest::default(),
+            prefer_low_energy: false,
         }
     }
 
@@ -187,6 +192,19 @@ impl PlanRequest {
             return Err(Error::invalid("viewpoint", "must be finite"));
         }
         self.robot.validate()?;
+        if let Some(rate) = self.robot.trajectory_rate_hz {
+            let load = rate * self.max_grasps as Real;
+            if load > MAX_TRAJECTORY_RATE_BUDGET {
+                return Err(Error::invalid(
+                    "robot.trajectory_rate_hz",
+                    format!(
+                        "{rate} Hz for up to {} grasps is {load} samples per second of motion; \
+                         at most {MAX_TRAJECTORY_RATE_BUDGET} (lower the rate or max_grasps)",
+                        self.max_grasps
+                    ),
+                ));
+            }
+        }
         self.gripper.validate()
     }
 }
@@ -243,5 +261,16 @@ mod tests {
         r.num_points = 720;
         r.clearance = -1.0;
         assert!(r.validate(&limits).is_err());
+        r.clearance = 0.005;
+        // Trajectories: 1 kHz for 5 grasps fits the budget, for 6 it does not.
+        r.robot.trajectory_rate_hz = Some(1000.0);
+        r.max_grasps = 5;
+        assert!(r.validate(&limits).is_ok());
+        r.max_grasps = 6;
+        let msg = r.validate(&limits).unwrap_err().to_string();
+        assert!(
+            msg.contains("trajectory_rate_hz") && msg.contains("6000"),
+            "{msg}"
+        );
     }
 }

@@ -4,11 +4,21 @@
 
 use crate::error::{Error, Result};
 use crate::math::{Pose, Real, Rotation, na};
-use crate::robot::{Joints, PickTrajectoryConfig, RobotModel, pick_energy, plan_pick};
+use crate::robot::{
+    Joints, MAX_RETURNED_RATE_HZ, MIN_RETURNED_RATE_HZ, PickTrajectoryConfig, RobotModel,
+    SampledTrajectory, pick_energy, plan_pick,
+};
 
 /// Largest accepted tool offset (m): a gripper longer than half a metre is not a parallel-jaw
 /// gripper on a UR5 (the arm's last link is 0.08 m, its reach 0.85 m).
 pub const MAX_TCP_OFFSET: Real = 0.5;
+
+/// Bound on `trajectory_rate_hz × max_grasps` (Hz·grasps) when trajectories are returned. With
+/// the UR5's limits a pick lasts at most ~15.5 s (two quintics over at most 4π rad each at
+/// π rad/s and 1.4 rad/s², 7.5 s apiece, plus the 0.5 s close), so a response carries at most
+/// ~15.5 × 5000 ≈ 78 000 samples (13 numbers each: ≈ 8 MB of protobuf doubles); a typical 4–5 s
+/// pick at the default 100 Hz × 10 grasps is ~4 500 samples (≈ 0.5 MB).
+pub const MAX_TRAJECTORY_RATE_BUDGET: Real = 5000.0;
 
 /// The robot a `/plan` request plans for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +30,9 @@ pub struct RobotRequest {
     pub joint_state: Joints,
     /// Flange-to-TCP distance along the flange z axis (m); `None` keeps SPEC's 0.145.
     pub tcp_offset: Option<Real>,
+    /// Return each grasp's trajectory sampled at this rate (Hz, in [1, 1000]); `None` returns
+    /// none.
+    pub trajectory_rate_hz: Option<Real>,
 }
 
 /// SPEC's default camera: 0.75 m above the base plane at (0.45, 0, 0.75), looking straight
@@ -38,6 +51,7 @@ impl Default for RobotRequest {
             camera_to_base: default_camera_to_base(),
             joint_state: RobotModel::ur5().standby,
             tcp_offset: None,
+            trajectory_rate_hz: None,
         }
     }
 }
@@ -62,6 +76,16 @@ impl RobotRequest {
                 format!("must be in (0, {MAX_TCP_OFFSET}] m, got {offset}"),
             ));
         }
+        if let Some(rate) = self.trajectory_rate_hz
+            && !(rate.is_finite() && (MIN_RETURNED_RATE_HZ..=MAX_RETURNED_RATE_HZ).contains(&rate))
+        {
+            return Err(Error::invalid(
+                "robot.trajectory_rate_hz",
+                format!(
+                    "must be in [{MIN_RETURNED_RATE_HZ}, {MAX_RETURNED_RATE_HZ}] Hz, got {rate}"
+                ),
+            ));
+        }
         let pose = &self.camera_to_base;
         let finite = pose.translation.vector.iter().all(|v| v.is_finite())
             && pose.rotation.coords.iter().all(|v| v.is_finite());
@@ -82,7 +106,7 @@ impl RobotRequest {
 }
 
 /// What the robot check attaches to a returned grasp.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotPlan {
     /// The IK solution that puts the TCP on the grasp (nearest to the pre-grasp solution).
     pub joints: Joints,
@@ -91,6 +115,8 @@ pub struct RobotPlan {
     pub duration_s: Real,
     /// max_k |τ_i(k)| per joint (N·m).
     pub peak_torque_nm: [Real; 6],
+    /// The trajectory at the request's `trajectory_rate_hz`, when one was asked for.
+    pub trajectory: Option<SampledTrajectory>,
 }
 
 /// Plans the pick of a camera-frame grasp pose; `Ok(None)` when the UR5 cannot reach it.
@@ -110,11 +136,16 @@ pub fn plan_grasp(
         return Ok(None);
     };
     let energy = pick_energy(model, &plan.trajectory);
+    let trajectory = robot
+        .trajectory_rate_hz
+        .map(|rate| plan.trajectory.resample(rate))
+        .transpose()?;
     Ok(Some(RobotPlan {
         joints: plan.grasp.joints,
         energy_j: energy.energy_j,
         duration_s: energy.duration_s,
         peak_torque_nm: energy.peak_torque_nm,
+        trajectory,
     }))
 }
 
@@ -170,6 +201,14 @@ mod tests {
             ..ok
         };
         assert!(r.validate().is_ok());
+        for bad in [0.0, 0.99, 1000.1, Real::NAN] {
+            let r = RobotRequest {
+                trajectory_rate_hz: Some(bad),
+                ..ok
+            };
+            let msg = r.validate().unwrap_err().to_string();
+            assert!(msg.contains("trajectory_rate_hz"), "{msg}");
+        }
     }
 
     #[test]
@@ -184,6 +223,17 @@ mod tests {
         assert!((reached.translation.vector - want.translation.vector).norm() < 1e-6);
         assert!(reached.rotation.angle_to(&want.rotation) < 1e-6);
         assert!(plan.energy_j > 0.0 && plan.duration_s > 0.5);
+        assert!(plan.trajectory.is_none());
+        let sampled = RobotRequest {
+            trajectory_rate_hz: Some(50.0),
+            ..robot
+        };
+        let with = plan_grasp(&sampled, &model, &grasp).unwrap().unwrap();
+        let traj = with.trajectory.as_ref().unwrap();
+        assert_eq!(traj.positions[0], robot.joint_state);
+        assert_eq!(traj.positions.last(), Some(&with.joints));
+        assert_eq!(traj.times_s.last().copied(), Some(with.duration_s));
+        assert_eq!(with.energy_j, plan.energy_j);
         let far = Pose::translation(3.0, 0.0, 0.65);
         assert!(plan_grasp(&robot, &model, &far).unwrap().is_none());
     }

@@ -5,13 +5,13 @@
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
-use grasp_core::math::{pose_to_row_major, quaternion_wxyz};
 use grasp_core::pipeline::{self as core, RejectReason};
 use grasp_core::{Error, Result};
 use grasp_proto::convert;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+pub use super::dto_grasp::{Grasp, Trajectory, TrajectorySegment};
 use super::dto_robot::Robot;
 use super::ordered::OrderedMap;
 
@@ -53,6 +53,10 @@ pub struct PlanRequest {
     pub clearance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<Robot>,
+    /// Energy as the ranking's tie-breaker: among returned grasps whose scores are within 0.05
+    /// of the best remaining one, lower `energy_j` first (README "API"); default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prefer_low_energy: Option<bool>,
 }
 
 /// The scene cloud in the camera frame: exactly one of the fields.
@@ -168,32 +172,6 @@ pub struct PlanResponse {
     pub model: Model,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct Grasp {
-    /// TCP pose in the cloud's frame, 16 row-major numbers (+z approach, +x closing).
-    #[schema(min_items = 16, max_items = 16)]
-    pub pose: [f64; 16],
-    #[schema(min_items = 3, max_items = 3)]
-    pub position: [f64; 3],
-    #[schema(min_items = 4, max_items = 4)]
-    pub orientation_wxyz: [f64; 4],
-    /// Opening between the pads (m).
-    pub width: f64,
-    /// In [0, 1].
-    pub score: f64,
-    /// Center of the palm face (the paper's grasp base point).
-    #[schema(min_items = 3, max_items = 3)]
-    pub base_point: [f64; 3],
-    /// The UR5's joint solution for the grasp (rad); null when no robot check ran.
-    pub joints: Option<[f64; 6]>,
-    /// Energy of eq. 3.2 over start → pre-grasp → grasp → close (J).
-    pub energy_j: Option<f64>,
-    /// Duration of that trajectory (s).
-    pub duration_s: Option<f64>,
-    /// Peak |torque| per joint along it (N·m).
-    pub peak_torque_nm: Option<[f64; 6]>,
-}
-
 /// Points kept by each preprocessing stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct CloudStats {
@@ -255,6 +233,7 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
             viewpoint,
             clearance,
             robot,
+            prefer_low_energy,
         } = value;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
         if let Some(Task { kind }) = task {
@@ -314,6 +293,7 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
         if let Some(r) = robot {
             request.robot = r.try_into()?;
         }
+        request.prefer_low_energy = prefer_low_energy.unwrap_or(false);
         Ok(request)
     }
 }
@@ -480,30 +460,6 @@ impl From<&core::PlanResponse> for PlanResponse {
                 params: *params,
                 fallback: *fallback,
             },
-        }
-    }
-}
-
-impl From<&core::PlannedGrasp> for Grasp {
-    fn from(value: &core::PlannedGrasp) -> Self {
-        let core::PlannedGrasp {
-            grasp,
-            base_point,
-            robot,
-        } = value;
-        let grasp_core::grasp::Grasp { pose, width, score } = grasp;
-        let t = pose.translation.vector;
-        Grasp {
-            pose: pose_to_row_major(pose),
-            position: [t.x, t.y, t.z],
-            orientation_wxyz: quaternion_wxyz(&pose.rotation),
-            width: *width,
-            score: *score,
-            base_point: [base_point.x, base_point.y, base_point.z],
-            joints: robot.map(|r| r.joints),
-            energy_j: robot.map(|r| r.energy_j),
-            duration_s: robot.map(|r| r.duration_s),
-            peak_torque_nm: robot.map(|r| r.peak_torque_nm),
         }
     }
 }

@@ -23,6 +23,13 @@ pub struct Robot {
     /// Flange-to-TCP distance along the flange z axis (m), in (0, 0.5]; default 0.145.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tcp_offset: Option<f64>,
+    /// Return each grasp's sampled trajectory (`grasps[].trajectory`); default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub return_trajectory: Option<bool>,
+    /// Its sample rate (Hz), in [1, 1000]; default 100. Only with `return_trajectory: true`,
+    /// and `trajectory_rate_hz × max_grasps` ≤ 5000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory_rate_hz: Option<f64>,
 }
 
 impl TryFrom<Robot> for core::RobotRequest {
@@ -33,11 +40,15 @@ impl TryFrom<Robot> for core::RobotRequest {
             camera_to_base,
             joint_state,
             tcp_offset,
+            return_trajectory,
+            trajectory_rate_hz,
         } = value;
-        convert::robot(
-            camera_to_base.as_deref(),
-            joint_state.as_deref(),
+        convert::robot(convert::RobotFields {
+            camera_to_base: camera_to_base.as_deref(),
+            joint_state: joint_state.as_deref(),
             tcp_offset,
-        )
+            return_trajectory: return_trajectory.unwrap_or(false),
+            trajectory_rate_hz,
+        })
     }
 }

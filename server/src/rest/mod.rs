@@ -2,6 +2,7 @@
 //! metrics), the body limit.
 
 pub mod dto;
+pub mod dto_grasp;
 pub mod dto_robot;
 mod extract;
 mod handlers;

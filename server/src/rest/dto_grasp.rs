@@ -1,0 +1,184 @@
+//! REST wire type of a returned grasp and of its trajectory (split from `dto.rs` to keep files
+//! short).
+
+use grasp_core::math::{pose_to_row_major, quaternion_wxyz};
+use grasp_core::pipeline as core;
+use grasp_core::robot::{SampledSegment, SampledTrajectory};
+use grasp_core::{Error, Result};
+use grasp_proto::pb;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Grasp {
+    /// TCP pose in the cloud's frame, 16 row-major numbers (+z approach, +x closing).
+    #[schema(min_items = 16, max_items = 16)]
+    pub pose: [f64; 16],
+    #[schema(min_items = 3, max_items = 3)]
+    pub position: [f64; 3],
+    #[schema(min_items = 4, max_items = 4)]
+    pub orientation_wxyz: [f64; 4],
+    /// Opening between the pads (m).
+    pub width: f64,
+    /// In [0, 1].
+    pub score: f64,
+    /// Center of the palm face (the paper's grasp base point).
+    #[schema(min_items = 3, max_items = 3)]
+    pub base_point: [f64; 3],
+    /// The UR5's joint solution for the grasp (rad); null when no robot check ran.
+    pub joints: Option<[f64; 6]>,
+    /// Energy of eq. 3.2 over start → pre-grasp → grasp → close (J).
+    pub energy_j: Option<f64>,
+    /// Duration of that trajectory (s).
+    pub duration_s: Option<f64>,
+    /// Peak |torque| per joint along it (N·m).
+    pub peak_torque_nm: Option<[f64; 6]>,
+    /// That trajectory, present only when the request set `robot.return_trajectory`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<Trajectory>,
+}
+
+/// Samples of the 1 kHz trajectory the energy is computed on: the first is the request's
+/// `joint_state`, the last the grasp's `joints`, and every segment boundary is one of them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Trajectory {
+    /// The requested rate (Hz); samples are 1/rate apart except next to segment boundaries.
+    pub sample_rate_hz: f64,
+    /// Time of each sample from the start (s).
+    pub times_s: Vec<f64>,
+    /// Joint positions per sample (rad).
+    pub positions: Vec<[f64; 6]>,
+    /// Joint velocities per sample (rad/s).
+    pub velocities: Vec<[f64; 6]>,
+    /// `to_pre_grasp`, `approach`, `close`, in this order.
+    pub segments: Vec<TrajectorySegment>,
+}
+
+/// One part of a trajectory; `first_sample` and `last_sample` index its samples (both included;
+/// a segment's `last_sample` is the next one's `first_sample`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct TrajectorySegment {
+    /// `to_pre_grasp`, `approach` or `close`.
+    pub kind: String,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub first_sample: u32,
+    pub last_sample: u32,
+}
+
+impl From<&core::PlannedGrasp> for Grasp {
+    fn from(value: &core::PlannedGrasp) -> Self {
+        let core::PlannedGrasp {
+            grasp,
+            base_point,
+            robot,
+        } = value;
+        let grasp_core::grasp::Grasp { pose, width, score } = grasp;
+        let t = pose.translation.vector;
+        let robot = robot.as_ref();
+        Grasp {
+            pose: pose_to_row_major(pose),
+            position: [t.x, t.y, t.z],
+            orientation_wxyz: quaternion_wxyz(&pose.rotation),
+            width: *width,
+            score: *score,
+            base_point: [base_point.x, base_point.y, base_point.z],
+            joints: robot.map(|r| r.joints),
+            energy_j: robot.map(|r| r.energy_j),
+            duration_s: robot.map(|r| r.duration_s),
+            peak_torque_nm: robot.map(|r| r.peak_torque_nm),
+            trajectory: robot.and_then(|r| r.trajectory.as_ref().map(Trajectory::from)),
+        }
+    }
+}
+
+impl From<&SampledTrajectory> for Trajectory {
+    fn from(value: &SampledTrajectory) -> Self {
+        let SampledTrajectory {
+            sample_rate_hz,
+            times_s,
+            positions,
+            velocities,
+            segments,
+        } = value;
+        Trajectory {
+            sample_rate_hz: *sample_rate_hz,
+            times_s: times_s.clone(),
+            positions: positions.clone(),
+            velocities: velocities.clone(),
+            segments: segments
+                .iter()
+                .map(
+                    |&SampledSegment {
+                         kind,
+                         first,
+                         last,
+                         start_s,
+                         end_s,
+                     }| TrajectorySegment {
+                        kind: kind.as_str().to_owned(),
+                        start_s,
+                        end_s,
+                        first_sample: first as u32,
+                        last_sample: last as u32,
+                    },
+                )
+                .collect(),
+        }
+    }
+}
+
+/// The gRPC form in the REST shape (the CLI prints both transports alike).
+impl TryFrom<pb::Trajectory> for Trajectory {
+    type Error = Error;
+
+    fn try_from(value: pb::Trajectory) -> Result<Self> {
+        let pb::Trajectory {
+            sample_rate_hz,
+            times_s,
+            positions,
+            velocities,
+            segments,
+        } = value;
+        let rows = |field: &str, flat: Vec<f64>| -> Result<Vec<[f64; 6]>> {
+            if flat.len() != 6 * times_s.len() {
+                return Err(Error::invalid(
+                    format!("trajectory.{field}"),
+                    format!(
+                        "needs 6 numbers per sample ({} samples), got {}",
+                        times_s.len(),
+                        flat.len()
+                    ),
+                ));
+            }
+            Ok(flat
+                .chunks_exact(6)
+                .map(|c| std::array::from_fn(|i| c[i]))
+                .collect())
+        };
+        Ok(Trajectory {
+            sample_rate_hz,
+            positions: rows("positions", positions)?,
+            velocities: rows("velocities", velocities)?,
+            times_s,
+            segments: segments
+                .into_iter()
+                .map(
+                    |pb::TrajectorySegment {
+                         kind,
+                         start_s,
+                         end_s,
+                         first_sample,
+                         last_sample,
+                     }| TrajectorySegment {
+                        kind,
+                        start_s,
+                        end_s,
+                        first_sample,
+                        last_sample,
+                    },
+                )
+                .collect(),
+        })
+    }
+}
