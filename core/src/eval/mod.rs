@@ -6,17 +6,23 @@
 pub mod closing;
 pub mod closing_cloud;
 pub mod contact_normal;
+pub mod evaluate;
 pub mod force_closure;
 pub mod ground_truth;
 pub mod metrics;
+pub mod request;
 pub mod stepping;
 pub mod verdict;
 
 pub use closing::Evaluator;
 pub use closing_cloud::CloudEvaluator;
+pub use evaluate::{CloudSummary, EvaluateResponse, EvaluatedObject, evaluate};
 pub use force_closure::FRICTION_LEVELS;
 pub use ground_truth::{GroundTruthConfig, GroundTruthGrasp};
 pub use metrics::{AngleError, Metrics, MetricsConfig};
+pub use request::{
+    EvalLimits, EvalObject, EvalScene, EvalTarget, EvaluateRequest, GroundTruthInput, ObjectSource,
+};
 pub use stepping::Side;
 pub use verdict::{ClosingOutcome, Contact, EvalConfig, Verdict, VerdictReason};
 

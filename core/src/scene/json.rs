@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, Vector, pose_from_row_major, pose_to_row_major};
 use crate::scene::description::{Camera, Scene, SceneFrame, Table};
 use crate::scene::shape::{Label, ObjectShape, SceneObject};
+use crate::scene::spec::ShapeSpec;
 
 /// The value of the `format` field.
 pub const FORMAT: &str = "graspd-scene/1";
@@ -96,9 +97,10 @@ struct ObjectDto {
     pose: [Real; 16],
 }
 
+/// A shape as scene files (and the object library's model files) write it.
 #[derive(Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-enum ShapeDto {
+pub(crate) enum ShapeDto {
     Box {
         half_extents: [Real; 3],
     },
@@ -261,27 +263,42 @@ fn parse_object(dto: ObjectDto) -> Result<SceneObject> {
         shape,
         pose,
     } = dto;
-    let shape = match shape {
-        ShapeDto::Box { half_extents } => ObjectShape::cuboid(Vector::from(half_extents)),
-        ShapeDto::Cylinder {
-            radius,
-            half_height,
-        } => ObjectShape::cylinder(radius, half_height),
-        ShapeDto::Sphere { radius } => ObjectShape::sphere(radius),
-        ShapeDto::Capsule {
-            radius,
-            half_height,
-        } => ObjectShape::capsule(radius, half_height),
-        ShapeDto::Mesh { vertices, faces } => {
-            ObjectShape::mesh(vertices.into_iter().map(Point::from).collect(), faces)
-        }
-    }?;
+    let shape = parse_shape(shape)?;
     Ok(SceneObject {
         pose: parse_pose(&format!("pose of object `{name}`"), &pose)?,
         label,
         name,
         shape,
     })
+}
+
+/// Builds a shape from its file form, with the constructors' checks and limits.
+pub(crate) fn parse_shape(shape: ShapeDto) -> Result<ObjectShape> {
+    let spec = match shape {
+        ShapeDto::Box { half_extents } => ShapeSpec::Box {
+            half_extents: Vector::from(half_extents),
+        },
+        ShapeDto::Cylinder {
+            radius,
+            half_height,
+        } => ShapeSpec::Cylinder {
+            radius,
+            half_height,
+        },
+        ShapeDto::Sphere { radius } => ShapeSpec::Sphere { radius },
+        ShapeDto::Capsule {
+            radius,
+            half_height,
+        } => ShapeSpec::Capsule {
+            radius,
+            half_height,
+        },
+        ShapeDto::Mesh { vertices, faces } => ShapeSpec::Mesh {
+            vertices: vertices.into_iter().map(Point::from).collect(),
+            faces,
+        },
+    };
+    spec.build()
 }
 
 fn parse_table(dto: TableDto) -> Result<Table> {

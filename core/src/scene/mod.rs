@@ -4,19 +4,23 @@
 pub mod description;
 pub mod generate;
 pub mod json;
+pub mod library;
 pub mod noise;
 pub mod query;
 mod raycast;
 pub mod render;
 pub mod shape;
+pub mod spec;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use generate::{GeneratorConfig, generate};
 pub use json::CloudRecord;
+pub use library::{LibraryObject, ObjectLibrary};
 pub use noise::{NoiseLevel, NoiseParams};
 pub use query::Obstacle;
 pub use render::{DepthFrame, LabeledCloud, render};
 pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
+pub use spec::ShapeSpec;
 
 #[cfg(test)]
 mod fixtures;
