@@ -1,0 +1,502 @@
+//! Conversions of the `Evaluate` messages: wire request → domain request (validated at the
+//! edge, exhaustively destructured), domain request → wire (for clients, and the round-trip
+//! test), domain response → wire.
+
+use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage};
+use grasp_core::eval::{
+    self as core, Contact, EvalObject, EvalScene, EvalTarget, GroundTruthInput, ObjectSource,
+    Verdict,
+};
+use grasp_core::geometry::Plane;
+use grasp_core::grasp::Grasp;
+use grasp_core::gripper::{GripperGeometry, GripperOverrides};
+use grasp_core::math::{Point, Real, pose_to_row_major};
+use grasp_core::scene::{Obstacle, ShapeSpec, TABLE_LABEL};
+use grasp_core::{Error, Result};
+
+use crate::convert::{plane, point, pose};
+use crate::pb;
+
+impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
+    type Error = Error;
+
+    fn try_from(value: pb::EvaluateRequest) -> Result<Self> {
+        let pb::EvaluateRequest {
+            grasps,
+            target,
+            ground_truth,
+            gripper,
+            friction_threshold,
+        } = value;
+        let grasps = grasps
+            .into_iter()
+            .enumerate()
+            .map(|(i, pb::GraspInput { pose, width, score })| {
+                grasp(&format!("grasps[{i}]"), &pose, width, score)
+            })
+            .collect::<Result<_>>()?;
+        use pb::evaluate_request::Target;
+        let target = match target {
+            None => {
+                return Err(Error::invalid("target", "set exactly one of scene, cloud"));
+            }
+            Some(Target::Scene(pb::EvalScene { objects, table })) => EvalTarget::Scene(EvalScene {
+                objects: objects
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, o)| eval_object(i, o))
+                    .collect::<Result<_>>()?,
+                table: table
+                    .map(|pb::Plane { normal, d }| plane("scene.table", &normal, d))
+                    .transpose()?,
+            }),
+            Some(Target::Cloud(pb::EvalCloud { cloud, table })) => EvalTarget::Cloud {
+                cloud: CloudInput::try_from(
+                    cloud.ok_or_else(|| Error::invalid("cloud.cloud", "is required"))?,
+                )?,
+                table: table
+                    .map(|pb::Plane { normal, d }| plane("cloud.table", &normal, d))
+                    .transpose()?,
+            },
+        };
+        let mut request = core::EvaluateRequest::new(grasps, target);
+        request.ground_truth = ground_truth
+            .into_iter()
+            .enumerate()
+            .map(
+                |(
+                    i,
+                    pb::GroundTruthGrasp {
+                        pose,
+                        width,
+                        score,
+                        object,
+                    },
+                )| {
+                    Ok(GroundTruthInput {
+                        grasp: grasp(&format!("ground_truth[{i}]"), &pose, width, score)?,
+                        object,
+                    })
+                },
+            )
+            .collect::<Result<_>>()?;
+        if let Some(g) = gripper {
+            GripperOverrides::from(g).apply(&mut request.gripper);
+        }
+        if let Some(mu) = friction_threshold {
+            request.config.friction_threshold = mu;
+        }
+        Ok(request)
+    }
+}
+
+impl From<pb::GripperOverrides> for GripperOverrides {
+    fn from(value: pb::GripperOverrides) -> Self {
+        let pb::GripperOverrides {
+            max_width,
+            finger_thickness,
+            finger_depth,
+            finger_length,
+            finger_tip_z,
+            palm_thickness,
+            mass,
+        } = value;
+        GripperOverrides {
+            max_width,
+            finger_thickness,
+            finger_depth,
+            finger_length,
+            finger_tip_z,
+            palm_thickness,
+            mass,
+        }
+    }
+}
+
+/// A grasp from its pose (16 row-major numbers), width and score; ranges are the core's checks.
+pub fn grasp(field: &str, pose_values: &[Real], width: Real, score: Real) -> Result<Grasp> {
+    Ok(Grasp {
+        pose: pose(&format!("{field}.pose"), pose_values)?,
+        width,
+        score,
+    })
+}
+
+fn eval_object(index: usize, value: pb::EvalObject) -> Result<EvalObject> {
+    let pb::EvalObject {
+        shape,
+        pose: pose_values,
+        label,
+        name,
+    } = value;
+    let field = format!("scene.objects[{index}]");
+    use pb::eval_object::Shape;
+    let source = match shape {
+        None => {
+            return Err(Error::invalid(
+                field,
+                "set exactly one of mesh, object_id, box, cylinder, sphere, capsule",
+            ));
+        }
+        Some(Shape::ObjectId(id)) => ObjectSource::Library(id),
+        Some(Shape::Mesh(pb::Mesh { vertices, faces })) => {
+            ObjectSource::Shape(mesh(&format!("{field}.mesh"), &vertices, &faces)?)
+        }
+        Some(Shape::Box(pb::BoxShape { half_extents })) => ObjectSource::Shape(ShapeSpec::Box {
+            half_extents: point(&format!("{field}.box.half_extents"), &half_extents)?.coords,
+        }),
+        Some(Shape::Cylinder(pb::CylinderShape {
+            radius,
+            half_height,
+        })) => ObjectSource::Shape(ShapeSpec::Cylinder {
+            radius,
+            half_height,
+        }),
+        Some(Shape::Sphere(pb::SphereShape { radius })) => {
+            ObjectSource::Shape(ShapeSpec::Sphere { radius })
+        }
+        Some(Shape::Capsule(pb::CapsuleShape {
+            radius,
+            half_height,
+        })) => ObjectSource::Shape(ShapeSpec::Capsule {
+            radius,
+            half_height,
+        }),
+    };
+    Ok(EvalObject {
+        source,
+        pose: pose(&format!("{field}.pose"), &pose_values)?,
+        label,
+        name: (!name.is_empty()).then_some(name),
+    })
+}
+
+/// A mesh from packed vertex coordinates and face indices (range checks are the core's).
+pub fn mesh(field: &str, vertices: &[Real], faces: &[u32]) -> Result<ShapeSpec> {
+    if vertices.len() % 3 != 0 || faces.len() % 3 != 0 {
+        return Err(Error::invalid(
+            field,
+            format!(
+                "needs x, y, z vertex triples and i, j, k face triples, got {} and {} numbers",
+                vertices.len(),
+                faces.len()
+            ),
+        ));
+    }
+    Ok(ShapeSpec::Mesh {
+        vertices: vertices
+            .chunks_exact(3)
+            .map(|c| Point::new(c[0], c[1], c[2]))
+            .collect(),
+        faces: faces.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+    })
+}
+
+fn pb_plane(p: &Plane) -> pb::Plane {
+    pb::Plane {
+        normal: p.normal.iter().copied().collect(),
+        d: p.d,
+    }
+}
+
+fn pb_pose(p: &grasp_core::math::Pose) -> Vec<Real> {
+    pose_to_row_major(p).to_vec()
+}
+
+/// The wire form of a domain request (what a client sends). Explicit points travel as f32, the
+/// gRPC contract's sensor precision.
+impl From<&core::EvaluateRequest> for pb::EvaluateRequest {
+    fn from(value: &core::EvaluateRequest) -> Self {
+        let core::EvaluateRequest {
+            grasps,
+            target,
+            ground_truth,
+            gripper,
+            config,
+        } = value;
+        use pb::evaluate_request::Target;
+        let target = match target {
+            EvalTarget::Scene(EvalScene { objects, table }) => Target::Scene(pb::EvalScene {
+                objects: objects.iter().map(pb_object).collect(),
+                table: table.as_ref().map(pb_plane),
+            }),
+            EvalTarget::Cloud { cloud, table } => Target::Cloud(pb::EvalCloud {
+                cloud: Some(pb_cloud(cloud)),
+                table: table.as_ref().map(pb_plane),
+            }),
+        };
+        let GripperGeometry {
+            max_width,
+            finger_thickness,
+            finger_depth,
+            finger_length,
+            finger_tip_z,
+            palm_thickness,
+            mass,
+        } = *gripper;
+        pb::EvaluateRequest {
+            grasps: grasps
+                .iter()
+                .map(|g| pb::GraspInput {
+                    pose: pb_pose(&g.pose),
+                    width: g.width,
+                    score: g.score,
+                })
+                .collect(),
+            target: Some(target),
+            ground_truth: ground_truth
+                .iter()
+                .map(|g| pb::GroundTruthGrasp {
+                    pose: pb_pose(&g.grasp.pose),
+                    width: g.grasp.width,
+                    score: g.grasp.score,
+                    object: g.object,
+                })
+                .collect(),
+            gripper: Some(pb::GripperOverrides {
+                max_width: Some(max_width),
+                finger_thickness: Some(finger_thickness),
+                finger_depth: Some(finger_depth),
+                finger_length: Some(finger_length),
+                finger_tip_z: Some(finger_tip_z),
+                palm_thickness: Some(palm_thickness),
+                mass: Some(mass),
+            }),
+            friction_threshold: Some(config.friction_threshold),
+        }
+    }
+}
+
+fn pb_object(o: &EvalObject) -> pb::EvalObject {
+    let EvalObject {
+        source,
+        pose,
+        label,
+        name,
+    } = o;
+    use pb::eval_object::Shape;
+    let shape = match source {
+        ObjectSource::Library(id) => Shape::ObjectId(id.clone()),
+        ObjectSource::Shape(ShapeSpec::Box { half_extents }) => Shape::Box(pb::BoxShape {
+            half_extents: half_extents.iter().copied().collect(),
+        }),
+        ObjectSource::Shape(ShapeSpec::Cylinder {
+            radius,
+            half_height,
+        }) => Shape::Cylinder(pb::CylinderShape {
+            radius: *radius,
+            half_height: *half_height,
+        }),
+        ObjectSource::Shape(ShapeSpec::Sphere { radius }) => {
+            Shape::Sphere(pb::SphereShape { radius: *radius })
+        }
+        ObjectSource::Shape(ShapeSpec::Capsule {
+            radius,
+            half_height,
+        }) => Shape::Capsule(pb::CapsuleShape {
+            radius: *radius,
+            half_height: *half_height,
+        }),
+        ObjectSource::Shape(ShapeSpec::Mesh { vertices, faces }) => Shape::Mesh(pb::Mesh {
+            vertices: vertices
+                .iter()
+                .flat_map(|v| v.coords.iter().copied())
+                .collect(),
+            faces: faces.iter().flatten().copied().collect(),
+        }),
+    };
+    pb::EvalObject {
+        shape: Some(shape),
+        pose: pb_pose(pose),
+        label: *label,
+        name: name.clone().unwrap_or_default(),
+    }
+}
+
+fn pb_cloud(cloud: &CloudInput) -> pb::Cloud {
+    use pb::cloud::Data;
+    let data = match cloud {
+        CloudInput::Points(points) => Data::Points(pb::Points {
+            xyz: points
+                .iter()
+                .flat_map(|p| p.coords.iter().map(|&v| v as f32))
+                .collect(),
+        }),
+        CloudInput::F32Blob(bytes) => Data::PointsF32(bytes.clone()),
+        CloudInput::Ply(bytes) => Data::Ply(bytes.clone()),
+        CloudInput::Pcd(bytes) => Data::Pcd(bytes.clone()),
+        CloudInput::Depth(DepthImage {
+            encoding,
+            data,
+            width,
+            height,
+            intrinsics,
+            depth_scale,
+        }) => Data::Depth(pb::DepthImage {
+            data: Some(match encoding {
+                DepthEncoding::Png16 => pb::depth_image::Data::Png16(data.clone()),
+                DepthEncoding::F32 => pb::depth_image::Data::F32(data.clone()),
+            }),
+            width: *width,
+            height: *height,
+            fx: intrinsics.fx,
+            fy: intrinsics.fy,
+            cx: intrinsics.cx,
+            cy: intrinsics.cy,
+            depth_scale: *depth_scale,
+        }),
+    };
+    pb::Cloud { data: Some(data) }
+}
+
+/// The label the API reports for what a collision hit (0 is the table).
+pub fn obstacle_label(o: &Obstacle) -> u32 {
+    match o {
+        Obstacle::Table => TABLE_LABEL,
+        Obstacle::Object(l) => *l,
+    }
+}
+
+impl From<&core::EvaluateResponse> for pb::EvaluateResponse {
+    fn from(value: &core::EvaluateResponse) -> Self {
+        let core::EvaluateResponse {
+            verdicts,
+            metrics,
+            objects,
+            table,
+            cloud,
+            timings,
+        } = value;
+        pb::EvaluateResponse {
+            verdicts: verdicts.iter().map(pb::Verdict::from).collect(),
+            metrics: Some(pb::EvalMetrics::from(metrics)),
+            objects: objects
+                .iter()
+                .map(
+                    |core::EvaluatedObject { label, name, kind }| pb::EvaluatedObject {
+                        label: *label,
+                        name: name.clone(),
+                        kind: (*kind).to_owned(),
+                    },
+                )
+                .collect(),
+            table: table.as_ref().map(pb_plane),
+            cloud: cloud.map(
+                |core::CloudSummary {
+                     input_points,
+                     dropped_non_finite,
+                     table_points,
+                     normals_estimated,
+                 }| pb::EvalCloudStats {
+                    input_points: input_points as u64,
+                    dropped_non_finite: dropped_non_finite as u64,
+                    table_points: table_points as u64,
+                    normals_estimated,
+                },
+            ),
+            timings_ms: timings
+                .iter()
+                .map(|(stage, ms)| pb::StageTiming {
+                    stage: stage.to_owned(),
+                    ms,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl From<&Verdict> for pb::Verdict {
+    fn from(value: &Verdict) -> Self {
+        let Verdict {
+            success,
+            reason,
+            quality_mu,
+            min_mu,
+            contacts,
+            object,
+            closed_width,
+            collided_with,
+        } = value;
+        pb::Verdict {
+            success: *success,
+            reason: reason.as_str().to_owned(),
+            quality_mu: *quality_mu,
+            min_mu: *min_mu,
+            contacts: contacts
+                .iter()
+                .flatten()
+                .map(
+                    |Contact {
+                         point,
+                         normal,
+                         object,
+                     }| pb::Contact {
+                        point: point.iter().copied().collect(),
+                        normal: normal.iter().copied().collect(),
+                        object: *object,
+                    },
+                )
+                .collect(),
+            object: *object,
+            closed_width: *closed_width,
+            collided_with: collided_with.as_ref().map(obstacle_label),
+        }
+    }
+}
+
+/// A friction coefficient or k as a map key: the shortest decimal that parses back to it.
+pub fn key(v: impl std::fmt::Display) -> String {
+    v.to_string()
+}
+
+impl From<&core::Metrics> for pb::EvalMetrics {
+    fn from(value: &core::Metrics) -> Self {
+        let core::Metrics {
+            grasps,
+            successes,
+            success_rate,
+            precision_at,
+            ap,
+            ap_per_mu,
+            graspable_objects,
+            recall,
+            f1,
+            coverage,
+            angle_error,
+            effective_grasps,
+            effective_grasps_mean,
+        } = value;
+        pb::EvalMetrics {
+            grasps: *grasps as u64,
+            successes: *successes as u64,
+            success_rate: *success_rate,
+            precision_at: precision_at.iter().map(|(k, p)| (key(k), *p)).collect(),
+            ap: *ap,
+            ap_per_mu: ap_per_mu.iter().map(|(mu, p)| (key(mu), *p)).collect(),
+            graspable_objects: *graspable_objects as u64,
+            recall: *recall,
+            f1: *f1,
+            coverage: *coverage,
+            pose_angle_error: angle_error.map(
+                |core::AngleError {
+                     mean,
+                     median,
+                     count,
+                 }| pb::AngleError {
+                    mean_deg: mean.to_degrees(),
+                    median_deg: median.to_degrees(),
+                    count: count as u64,
+                },
+            ),
+            effective_grasps: effective_grasps
+                .iter()
+                .map(|(label, n)| (key(label), *n as u64))
+                .collect(),
+            effective_grasps_mean: *effective_grasps_mean,
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "convert_eval_tests.rs"]
+mod tests;
