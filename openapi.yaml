@@ -1,11 +1,62 @@
 openapi: 3.1.0
 info:
   title: graspd
-  description: 'Grasp planning: ranked 6-DoF parallel-jaw grasps for a point cloud. Units: meters, radians, seconds; poses are 16 row-major numbers, quaternions (w, x, y, z).'
+  description: 'Grasp planning: ranked 6-DoF parallel-jaw grasps for a point cloud, and their evaluation against known shapes. Units: meters, radians, seconds; poses are 16 row-major numbers, quaternions (w, x, y, z).'
   license:
     name: Apache-2.0
   version: 0.1.0
 paths:
+  /evaluate:
+    post:
+      tags:
+      - handlers
+      summary: |-
+        Scores grasps against known shapes (inline meshes, primitives, library objects by id) or a
+        cloud: per-grasp verdicts in request order and the SPEC metrics.
+      operationId: evaluate
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/EvaluateRequest'
+        required: true
+      responses:
+        '200':
+          description: One verdict per grasp and the metrics
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/EvaluateResponse'
+        '400':
+          description: Malformed request, grasp, shape or cloud
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: An object_id the server does not know
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '413':
+          description: Body, grasps, objects, mesh size or cloud over the documented limits
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '503':
+          description: Too many plans or evaluations in flight
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '504':
+          description: Evaluation took longer than the request timeout
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
   /healthz:
     get:
       tags:
@@ -115,6 +166,24 @@ paths:
                 $ref: '#/components/schemas/ErrorBody'
 components:
   schemas:
+    AngleError:
+      type: object
+      required:
+      - mean_deg
+      - median_deg
+      - count
+      properties:
+        count:
+          type: integer
+          format: int64
+          minimum: 0
+        mean_deg:
+          type: number
+          format: double
+        median_deg:
+          type: number
+          format: double
+      additionalProperties: false
     Cloud:
       type: object
       description: 'The scene cloud in the camera frame: exactly one of the fields.'
@@ -183,6 +252,30 @@ components:
           type: integer
           format: int64
           minimum: 0
+    Contact:
+      type: object
+      required:
+      - point
+      - normal
+      properties:
+        normal:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Outward unit surface normal at the point (it faces the pad).
+        object:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          minimum: 0
+        point:
+          type: array
+          items:
+            type: number
+            format: double
+      additionalProperties: false
     Depth:
       type: object
       description: A depth image (exactly one of `png_b64`, `f32_b64`) and its pinhole intrinsics in pixels.
@@ -250,6 +343,278 @@ components:
         message:
           type: string
           description: What is wrong, with the numbers.
+    EvalCloudStats:
+      type: object
+      required:
+      - input_points
+      - dropped_non_finite
+      - table_points
+      - normals_estimated
+      properties:
+        dropped_non_finite:
+          type: integer
+          format: int64
+          minimum: 0
+        input_points:
+          type: integer
+          format: int64
+          minimum: 0
+        normals_estimated:
+          type: boolean
+          description: False when the cloud carried its own normals.
+        table_points:
+          type: integer
+          format: int64
+          description: Points within 8 mm of the table plane (or below it).
+          minimum: 0
+      additionalProperties: false
+    EvalMetrics:
+      type: object
+      description: SPEC "Metrics" over the grasps ranked by score.
+      required:
+      - grasps
+      - successes
+      - success_rate
+      - precision_at
+      - ap
+      - ap_per_mu
+      - graspable_objects
+      - effective_grasps
+      properties:
+        ap:
+          type: number
+          format: double
+          description: 'GraspNet AP: mean over μ and k = 1..50 of precision@k.'
+        ap_per_mu:
+          type: object
+          description: AP at each μ.
+          additionalProperties:
+            type: number
+            format: double
+          propertyNames:
+            type: string
+        coverage:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'With ground truth: fraction of ground-truth grasps with a success within 2 cm and 30°.'
+        effective_grasps:
+          type: object
+          description: Object label → mutually distinct successful grasps on it (scenes only).
+          additionalProperties:
+            type: integer
+            format: int64
+            minimum: 0
+          propertyNames:
+            type: string
+        effective_grasps_mean:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Distinct successes per graspable object (with ground truth on a scene).
+        f1:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Harmonic mean of precision@10 and recall.
+        graspable_objects:
+          type: integer
+          format: int64
+          description: Objects with at least one ground-truth grasp.
+          minimum: 0
+        grasps:
+          type: integer
+          format: int64
+          minimum: 0
+        pose_angle_error:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/AngleError'
+            description: 'With ground truth: rotation to the nearest ground-truth grasp of each success.'
+        precision_at:
+          type: object
+          description: precision@k for k = 1, 5, 10, 25, 50 (a missing grasp counts as a failure).
+          additionalProperties:
+            type: number
+            format: double
+          propertyNames:
+            type: string
+        recall:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'With ground truth on a scene: fraction of graspable objects with a success.'
+        success_rate:
+          type: number
+          format: double
+        successes:
+          type: integer
+          format: int64
+          minimum: 0
+      additionalProperties: false
+    EvalObject:
+      type: object
+      description: 'One object: exactly one of `mesh`, `object_id`, `shape`; and its pose.'
+      required:
+      - pose
+      properties:
+        label:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Unique, ≥ 1; default the object's 1-based position.
+          minimum: 0
+        mesh:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Mesh'
+        name:
+          type:
+          - string
+          - 'null'
+          description: Default the object id, or the shape kind and label (`box_2`).
+        object_id:
+          type:
+          - string
+          - 'null'
+          description: An object of the server's library (`models/objects/<id>.json`); unknown ids are a 404.
+        pose:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Maps the object's coordinates into the request's frame, 16 row-major numbers.
+          maxItems: 16
+          minItems: 16
+        shape:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Shape'
+            description: A shape as scene files write it.
+      additionalProperties: false
+    EvalScene:
+      type: object
+      required:
+      - objects
+      properties:
+        objects:
+          type: array
+          items:
+            $ref: '#/components/schemas/EvalObject'
+        table:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Plane'
+            description: |-
+              The table top n·p + d = 0, n towards the objects (normalized if not unit); omitted: no
+              table.
+      additionalProperties: false
+    EvaluateRequest:
+      type: object
+      description: '`/evaluate` request: grasps and exactly one of `scene` (known shapes) or `cloud`.'
+      required:
+      - grasps
+      properties:
+        cloud:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Cloud'
+            description: An observed cloud, when the shapes are unknown (every encoding of `/plan`).
+        friction_threshold:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Success needs force closure at this friction coefficient; default 0.8 (SPEC Metrics).
+        grasps:
+          type: array
+          items:
+            $ref: '#/components/schemas/GraspInput'
+          description: Ranked by `score` for the metrics; verdicts come back in this order. May be empty.
+        gripper:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Gripper'
+            description: Overrides of the default gripper, as in `/plan`.
+        ground_truth:
+          type: array
+          items:
+            $ref: '#/components/schemas/GroundTruthGrasp'
+          description: 'Ground-truth grasps: enable recall, F1, coverage and the pose angle error.'
+        scene:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/EvalScene'
+        table:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Plane'
+            description: |-
+              With `cloud` only: its table plane (points within 8 mm of it are the table). With a
+              scene, the table is `scene.table`.
+      additionalProperties: false
+    EvaluateResponse:
+      type: object
+      description: '`/evaluate` response.'
+      required:
+      - verdicts
+      - metrics
+      - objects
+      - timings_ms
+      properties:
+        cloud:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/EvalCloudStats'
+            description: For a cloud evaluation.
+        metrics:
+          $ref: '#/components/schemas/EvalMetrics'
+        objects:
+          type: array
+          items:
+            $ref: '#/components/schemas/EvaluatedObject'
+          description: The scene's objects and their labels (empty for a cloud).
+        table:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Plane'
+            description: The table plane used, if any.
+        timings_ms:
+          type: object
+          description: Milliseconds per stage, in execution order.
+          additionalProperties:
+            type: number
+            format: double
+          propertyNames:
+            type: string
+        verdicts:
+          type: array
+          items:
+            $ref: '#/components/schemas/Verdict'
+          description: One per request grasp, in request order.
+      additionalProperties: false
+    EvaluatedObject:
+      type: object
+      required:
+      - label
+      - name
+      - kind
+      properties:
+        kind:
+          type: string
+          description: '`box`, `cylinder`, `sphere`, `capsule` or `mesh`.'
+        label:
+          type: integer
+          format: int32
+          minimum: 0
+        name:
+          type: string
+      additionalProperties: false
     Grasp:
       type: object
       required:
@@ -326,6 +691,28 @@ components:
           type: number
           format: double
           description: Opening between the pads (m).
+    GraspInput:
+      type: object
+      description: 'A grasp to score: TCP pose (16 row-major numbers, +z approach, +x closing), width, score.'
+      required:
+      - pose
+      - width
+      - score
+      properties:
+        pose:
+          type: array
+          items:
+            type: number
+            format: double
+          maxItems: 16
+          minItems: 16
+        score:
+          type: number
+          format: double
+        width:
+          type: number
+          format: double
+      additionalProperties: false
     Gripper:
       type: object
       description: Overrides of the default gripper geometry (m, kg); omitted fields keep the SPEC default.
@@ -365,6 +752,57 @@ components:
           - number
           - 'null'
           format: double
+      additionalProperties: false
+    GroundTruthGrasp:
+      type: object
+      required:
+      - pose
+      - width
+      - score
+      properties:
+        object:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Label of the object it holds; may be omitted when the scene has one object.
+          minimum: 0
+        pose:
+          type: array
+          items:
+            type: number
+            format: double
+          maxItems: 16
+          minItems: 16
+        score:
+          type: number
+          format: double
+        width:
+          type: number
+          format: double
+      additionalProperties: false
+    Mesh:
+      type: object
+      description: A closed triangle mesh with outward (counter-clockwise from outside) faces, meters.
+      required:
+      - vertices
+      - faces
+      properties:
+        faces:
+          type: array
+          items:
+            type: array
+            items:
+              type: integer
+              format: int32
+              minimum: 0
+        vertices:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
       additionalProperties: false
     Model:
       type: object
@@ -584,6 +1022,92 @@ components:
           format: double
           description: Flange-to-TCP distance along the flange z axis (m), in (0, 0.5]; default 0.145.
       additionalProperties: false
+    Shape:
+      oneOf:
+      - type: object
+        required:
+        - half_extents
+        - kind
+        properties:
+          half_extents:
+            type: array
+            items:
+              type: number
+              format: double
+          kind:
+            type: string
+            enum:
+            - box
+      - type: object
+        required:
+        - radius
+        - half_height
+        - kind
+        properties:
+          half_height:
+            type: number
+            format: double
+          kind:
+            type: string
+            enum:
+            - cylinder
+          radius:
+            type: number
+            format: double
+      - type: object
+        required:
+        - radius
+        - kind
+        properties:
+          kind:
+            type: string
+            enum:
+            - sphere
+          radius:
+            type: number
+            format: double
+      - type: object
+        required:
+        - radius
+        - half_height
+        - kind
+        properties:
+          half_height:
+            type: number
+            format: double
+          kind:
+            type: string
+            enum:
+            - capsule
+          radius:
+            type: number
+            format: double
+      - type: object
+        required:
+        - vertices
+        - faces
+        - kind
+        properties:
+          faces:
+            type: array
+            items:
+              type: array
+              items:
+                type: integer
+                format: int32
+                minimum: 0
+          kind:
+            type: string
+            enum:
+            - mesh
+          vertices:
+            type: array
+            items:
+              type: array
+              items:
+                type: number
+                format: double
+      description: Dimensions in meters; cylinder and capsule axes run along the object's local y axis.
     Status:
       type: object
       description: '`/healthz` and `/readyz` when all is well.'
@@ -601,6 +1125,56 @@ components:
         kind:
           type: string
           description: '`pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.'
+      additionalProperties: false
+    Verdict:
+      type: object
+      required:
+      - success
+      - reason
+      - contacts
+      properties:
+        closed_width:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Pad separation when both pads stopped (m).
+        collided_with:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: 'What a collision hit: 0 the table, k ≥ 1 object k.'
+          minimum: 0
+        contacts:
+          type: array
+          items:
+            $ref: '#/components/schemas/Contact'
+          description: Left pad (x = −w/2 side), right pad; empty when the pads touched nothing.
+        min_mu:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The exact friction coefficient force closure needs.
+        object:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Label of the object held.
+          minimum: 0
+        quality_mu:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Smallest μ of {0.2, 0.4, …, 1.2} at which force closure holds.
+        reason:
+          type: string
+          description: '`ok`, `collision`, `no_contact`, `different_objects` or `no_force_closure`.'
+        success:
+          type: boolean
       additionalProperties: false
     Workspace:
       type: object

@@ -1,9 +1,11 @@
-//! `grasp-cli`: plans grasps for a cloud file against a running graspd, over REST or gRPC.
+//! `grasp-cli`: plans grasps for a cloud file, and evaluates grasps against a scene, against a
+//! running graspd, over REST or gRPC.
 //!
 //! The file's bytes are sent as they are (`ply_b64`, `pcd_b64`, or JSON points): the server
 //! parses PLY and PCD, so the CLI and the server cannot disagree about a format.
 
 mod bench;
+mod evaluate;
 mod output;
 mod transport;
 
@@ -30,6 +32,37 @@ enum Command {
     /// Measure `/plan` (or gRPC `Plan`) latency: sequential requests after a warm-up, reporting
     /// client-side round-trip percentiles and the server's own pipeline time.
     Bench(BenchArgs),
+    /// Score grasps (a JSON list, or a `plan --json` output) against a scene file
+    /// (`graspd-scene/1`, e.g. examples/scene.json) or a cloud file, with `/evaluate`.
+    Evaluate(EvaluateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EvaluateArgs {
+    /// The grasp file.
+    #[arg(long)]
+    pub grasps: PathBuf,
+    /// A scene file: its objects and table are the known shapes.
+    #[arg(long, conflicts_with = "cloud")]
+    pub scene: Option<PathBuf>,
+    /// A cloud file (.ply, .pcd, .json) when the shapes are unknown.
+    #[arg(long)]
+    pub cloud: Option<PathBuf>,
+    /// With --cloud: the table plane `nx,ny,nz,d` (n·p + d = 0, n towards the objects).
+    #[arg(long, requires = "cloud", allow_hyphen_values = true)]
+    pub table: Option<String>,
+    /// Success needs force closure at this μ (default 0.8).
+    #[arg(long)]
+    pub friction_threshold: Option<f64>,
+    /// Server URL (default http://127.0.0.1:8080, or http://127.0.0.1:50051 with --grpc).
+    #[arg(long)]
+    pub server: Option<String>,
+    /// Use gRPC instead of REST.
+    #[arg(long)]
+    pub grpc: bool,
+    /// Print the response as JSON (the REST shape, whichever transport).
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -79,6 +112,26 @@ async fn main() -> ExitCode {
         Command::Bench(args) => match bench::run(&args).await {
             Ok(report) => {
                 print!("{report}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
+        Command::Evaluate(args) => match evaluate::run(&args).await {
+            Ok(response) => {
+                if args.json {
+                    match serde_json::to_string_pretty(&response) {
+                        Ok(text) => println!("{text}"),
+                        Err(e) => {
+                            eprintln!("error: {e}");
+                            return ExitCode::FAILURE;
+                        }
+                    }
+                } else {
+                    print!("{}", evaluate::report(&response));
+                }
                 ExitCode::SUCCESS
             }
             Err(e) => {

@@ -1,4 +1,5 @@
-//! Sends a plan request over REST or gRPC and returns the response in the REST shape.
+//! Sends a plan request over REST or gRPC and returns the response in the REST shape; the file
+//! and REST helpers shared with `evaluate`.
 
 use std::path::Path;
 
@@ -12,13 +13,13 @@ use grasp_server::rest::ordered::OrderedMap;
 use crate::PlanArgs;
 
 /// The cloud file, as the request will carry it.
-enum CloudFile {
+pub enum CloudFile {
     Ply(Vec<u8>),
     Pcd(Vec<u8>),
     Points(Vec<[f64; 3]>),
 }
 
-fn read_cloud(path: &Path) -> Result<CloudFile> {
+pub fn read_cloud(path: &Path) -> Result<CloudFile> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     let ext = path
         .extension()
@@ -62,8 +63,9 @@ pub async fn plan(args: &PlanArgs) -> Result<dto::PlanResponse> {
     }
 }
 
-async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::PlanResponse> {
-    let cloud = match cloud {
+/// The REST form of a cloud file (PLY and PCD bytes as base64, JSON points as they are).
+pub fn cloud_dto(cloud: CloudFile) -> dto::Cloud {
+    match cloud {
         CloudFile::Ply(b) => dto::Cloud {
             ply_b64: Some(BASE64.encode(b)),
             ..Default::default()
@@ -76,9 +78,12 @@ async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
             points: Some(p),
             ..Default::default()
         },
-    };
+    }
+}
+
+async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::PlanResponse> {
     let request = dto::PlanRequest {
-        cloud,
+        cloud: cloud_dto(cloud),
         task: args.task.clone().map(|kind| dto::Task { kind }),
         max_grasps: args.max_grasps,
         planner: args.planner.clone(),
@@ -92,10 +97,20 @@ async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         clearance: None,
         robot: None,
     };
-    let endpoint = format!("{}/plan", url.trim_end_matches('/'));
+    rest_post(url, "/plan", &request).await
+}
+
+/// POSTs `request` as JSON to `path`; a refusal becomes an error with the server's code and
+/// message.
+pub async fn rest_post<Req: serde::Serialize, Resp: serde::de::DeserializeOwned>(
+    url: &str,
+    path: &str,
+    request: &Req,
+) -> Result<Resp> {
+    let endpoint = format!("{}{path}", url.trim_end_matches('/'));
     let response = reqwest::Client::new()
         .post(&endpoint)
-        .json(&request)
+        .json(request)
         .send()
         .await
         .map_err(|e| anyhow!("cannot reach graspd at {endpoint}: {e}"))?;
@@ -117,7 +132,8 @@ async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
             ),
         });
     }
-    serde_json::from_slice(&body).context("graspd's response is not a plan response")
+    serde_json::from_slice(&body)
+        .with_context(|| format!("graspd's response of {endpoint} has an unexpected shape"))
 }
 
 async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::PlanResponse> {

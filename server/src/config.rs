@@ -1,6 +1,7 @@
 //! Command line and environment configuration of `graspd`.
 
 use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::{Parser, ValueEnum};
@@ -35,6 +36,11 @@ pub struct Config {
     /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds.
     #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = parse_seconds)]
     pub shutdown_grace: Duration,
+    /// Directory of the object models `/evaluate` may name by `object_id` (`<id>.json`, format
+    /// `graspd-object/1`). Default: `models/objects` under the working directory if it exists,
+    /// else no objects. A directory given explicitly must load.
+    #[arg(long, env = "GRASPD_OBJECTS_DIR")]
+    pub objects_dir: Option<PathBuf>,
     /// Log line format.
     #[arg(long, env = "GRASPD_LOG_FORMAT", value_enum, default_value_t = LogFormat::Pretty)]
     pub log_format: LogFormat,
@@ -57,7 +63,33 @@ impl Config {
             max_concurrent_plans: default_concurrency(),
             request_timeout: Duration::from_secs(30),
             shutdown_grace: Duration::from_secs(10),
+            // The repository's object models, wherever the test runs from.
+            objects_dir: Some(PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../models/objects"
+            ))),
             log_format: LogFormat::Pretty,
+        }
+    }
+}
+
+/// The default objects directory, relative to the working directory.
+pub const DEFAULT_OBJECTS_DIR: &str = "models/objects";
+
+impl Config {
+    /// The object library of `objects_dir` (or of [`DEFAULT_OBJECTS_DIR`] when that exists).
+    pub fn load_objects(&self) -> grasp_core::Result<grasp_core::scene::ObjectLibrary> {
+        use grasp_core::scene::ObjectLibrary;
+        match &self.objects_dir {
+            Some(dir) => ObjectLibrary::load_dir(dir),
+            None => {
+                let dir = std::path::Path::new(DEFAULT_OBJECTS_DIR);
+                if dir.is_dir() {
+                    ObjectLibrary::load_dir(dir)
+                } else {
+                    Ok(ObjectLibrary::default())
+                }
+            }
         }
     }
 }
@@ -97,5 +129,9 @@ mod tests {
         assert_eq!(c.log_format, LogFormat::Json);
         assert!(Config::try_parse_from(["graspd", "--request-timeout", "-1"]).is_err());
         assert!(Config::try_parse_from(["graspd", "--log-format", "xml"]).is_err());
+        let c = Config::try_parse_from(["graspd", "--objects-dir", "/nonexistent"]).unwrap();
+        assert!(c.load_objects().is_err(), "an explicit directory must load");
+        let library = Config::local().load_objects().unwrap();
+        assert!(library.get("test_box").is_ok());
     }
 }

@@ -38,7 +38,12 @@ pub async fn serve(
     let http_addr = http_listener.local_addr()?;
     let grpc_addr = grpc_listener.local_addr()?;
     let metrics = Arc::new(Metrics::default());
-    let service = GraspService::new(Pipeline::new(Limits::default()), &config, metrics);
+    let objects = config
+        .load_objects()
+        .map_err(|e| anyhow::anyhow!("loading the object models: {e}"))?;
+    let object_count = objects.len();
+    let service =
+        GraspService::with_objects(Pipeline::new(Limits::default()), objects, &config, metrics);
 
     let (health, health_service) = tonic_health::server::health_reporter();
     set_health(&health, ServingStatus::NotServing).await;
@@ -79,7 +84,7 @@ pub async fn serve(
     service.set_ready(true);
     set_health(&health, ServingStatus::Serving).await;
     tracing::info!(%http_addr, %grpc_addr, max_body_bytes = config.max_body_bytes,
-        max_concurrent_plans = config.max_concurrent_plans, "graspd ready");
+        max_concurrent_plans = config.max_concurrent_plans, objects = object_count, "graspd ready");
 
     let early = tokio::select! {
         () = shutdown => None,

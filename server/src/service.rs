@@ -1,11 +1,13 @@
-//! The one planning service both transports call: runs the CPU-heavy core pipeline on the
-//! blocking pool, behind a concurrency limit and a timeout.
+//! The one service both transports call: runs the CPU-heavy core calls (the planning pipeline,
+//! the evaluator) on the blocking pool, behind one concurrency limit and a timeout.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use grasp_core::eval::{EvalLimits, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
+use grasp_core::scene::ObjectLibrary;
 use tokio::sync::Semaphore;
 
 use crate::config::Config;
@@ -20,6 +22,8 @@ pub struct GraspService {
 #[derive(Debug)]
 struct Inner {
     pipeline: Arc<Pipeline>,
+    objects: Arc<ObjectLibrary>,
+    eval_limits: EvalLimits,
     permits: Arc<Semaphore>,
     max_concurrent: usize,
     timeout: Duration,
@@ -30,10 +34,22 @@ struct Inner {
 impl GraspService {
     /// A service that is not ready yet (see [`GraspService::set_ready`]).
     pub fn new(pipeline: Pipeline, config: &Config, metrics: Arc<Metrics>) -> Self {
+        Self::with_objects(pipeline, ObjectLibrary::default(), config, metrics)
+    }
+
+    /// As [`GraspService::new`], with the objects `/evaluate` may name by id.
+    pub fn with_objects(
+        pipeline: Pipeline,
+        objects: ObjectLibrary,
+        config: &Config,
+        metrics: Arc<Metrics>,
+    ) -> Self {
         let max_concurrent = config.max_concurrent_plans.max(1);
         Self {
             inner: Arc::new(Inner {
                 pipeline: Arc::new(pipeline),
+                objects: Arc::new(objects),
+                eval_limits: EvalLimits::default(),
                 permits: Arc::new(Semaphore::new(max_concurrent)),
                 max_concurrent,
                 timeout: config.request_timeout,
@@ -60,46 +76,13 @@ impl GraspService {
         self.inner.ready.store(ready, Ordering::Release);
     }
 
-    /// Plans grasps. Fails fast with `Overloaded` when `max_concurrent_plans` plans are running,
-    /// and with `Timeout` after `request_timeout`. A timed-out plan keeps its permit until it
-    /// really finishes, so abandoned work still counts against the limit.
+    /// Plans grasps. Fails fast with `Overloaded` when `max_concurrent_plans` plans or
+    /// evaluations are running, and with `Timeout` after `request_timeout`.
     pub async fn plan(&self, request: PlanRequest) -> Result<PlanResponse, ServiceError> {
-        let inner = &self.inner;
-        let permit = Arc::clone(&inner.permits)
-            .try_acquire_owned()
-            .map_err(|_| {
-                ServiceError::new(
-                    ErrorKind::Overloaded,
-                    "overloaded",
-                    format!(
-                        "{} plans are already running, the limit of this server; retry later",
-                        inner.max_concurrent
-                    ),
-                )
-            })?;
-        let pipeline = Arc::clone(&inner.pipeline);
-        let in_flight = inner.metrics.plan_started();
-        let task = tokio::task::spawn_blocking(move || {
-            let _permit = permit;
-            let _in_flight = in_flight;
-            pipeline.plan(&request)
-        });
-        let result = match tokio::time::timeout(inner.timeout, task).await {
-            Err(_) => Err(ServiceError::new(
-                ErrorKind::Timeout,
-                "timeout",
-                format!(
-                    "planning took longer than the server's limit of {:.3} s",
-                    inner.timeout.as_secs_f64()
-                ),
-            )),
-            Ok(Err(join)) => Err(ServiceError::new(
-                ErrorKind::Internal,
-                "internal",
-                format!("the planning task failed: {join}"),
-            )),
-            Ok(Ok(result)) => result.map_err(ServiceError::from),
-        };
+        let pipeline = Arc::clone(&self.inner.pipeline);
+        let result = self
+            .run_blocking("planning", move || pipeline.plan(&request))
+            .await;
         match &result {
             Ok(r) => {
                 let timings: Vec<String> = r
@@ -123,6 +106,76 @@ impl GraspService {
             Err(e) => tracing::info!(code = e.code(), message = e.message(), "plan refused"),
         }
         result
+    }
+
+    /// Scores grasps (`/evaluate`), under the same limit and timeout as planning.
+    pub async fn evaluate(
+        &self,
+        request: EvaluateRequest,
+    ) -> Result<EvaluateResponse, ServiceError> {
+        let objects = Arc::clone(&self.inner.objects);
+        let limits = self.inner.eval_limits;
+        let result = self
+            .run_blocking("evaluation", move || {
+                grasp_core::eval::evaluate(request, &limits, &objects)
+            })
+            .await;
+        match &result {
+            Ok(r) => tracing::info!(
+                grasps = r.metrics.grasps,
+                successes = r.metrics.successes,
+                objects = r.objects.len(),
+                total_ms = r.timings.total_ms(),
+                "evaluated"
+            ),
+            Err(e) => tracing::info!(code = e.code(), message = e.message(), "evaluation refused"),
+        }
+        result
+    }
+
+    /// Runs `work` on the blocking pool holding one permit. A timed-out call keeps its permit
+    /// until it really finishes, so abandoned work still counts against the limit.
+    async fn run_blocking<T: Send + 'static>(
+        &self,
+        what: &'static str,
+        work: impl FnOnce() -> grasp_core::Result<T> + Send + 'static,
+    ) -> Result<T, ServiceError> {
+        let inner = &self.inner;
+        let permit = Arc::clone(&inner.permits)
+            .try_acquire_owned()
+            .map_err(|_| {
+                ServiceError::new(
+                    ErrorKind::Overloaded,
+                    "overloaded",
+                    format!(
+                        "{} plans or evaluations are already running, the limit of this server; \
+                         retry later",
+                        inner.max_concurrent
+                    ),
+                )
+            })?;
+        let in_flight = inner.metrics.plan_started();
+        let task = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
+            let _in_flight = in_flight;
+            work()
+        });
+        match tokio::time::timeout(inner.timeout, task).await {
+            Err(_) => Err(ServiceError::new(
+                ErrorKind::Timeout,
+                "timeout",
+                format!(
+                    "{what} took longer than the server's limit of {:.3} s",
+                    inner.timeout.as_secs_f64()
+                ),
+            )),
+            Ok(Err(join)) => Err(ServiceError::new(
+                ErrorKind::Internal,
+                "internal",
+                format!("the {what} task failed: {join}"),
+            )),
+            Ok(Ok(result)) => result.map_err(ServiceError::from),
+        }
     }
 }
 

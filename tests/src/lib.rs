@@ -97,18 +97,26 @@ pub async fn grpc_client(s: &Server) -> GraspPlannerClient<Channel> {
 
 /// POSTs a JSON body (as raw bytes) to `/plan`: status and parsed body.
 pub async fn rest_plan(s: &Server, body: impl Into<reqwest::Body>) -> (u16, Value) {
+    rest_post(s, "/plan", body).await
+}
+
+/// POSTs a JSON body (as raw bytes) to `path`: status and parsed body.
+pub async fn rest_post(s: &Server, path: &str, body: impl Into<reqwest::Body>) -> (u16, Value) {
     let response = reqwest::Client::new()
-        .post(format!("{}/plan", s.http))
+        .post(format!("{}{path}", s.http))
         .header("content-type", "application/json")
         .body(body)
         .send()
         .await
-        .expect("POST /plan");
+        .unwrap_or_else(|e| panic!("POST {path}: {e}"));
     let status = response.status().as_u16();
-    let bytes = response.bytes().await.expect("read /plan body");
+    let bytes = response
+        .bytes()
+        .await
+        .unwrap_or_else(|e| panic!("read the {path} body: {e}"));
     let value = serde_json::from_slice(&bytes).unwrap_or_else(|e| {
         panic!(
-            "/plan answered {status} with non-JSON ({e}): {}",
+            "{path} answered {status} with non-JSON ({e}): {}",
             String::from_utf8_lossy(&bytes)
         )
     });

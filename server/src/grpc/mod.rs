@@ -28,6 +28,7 @@ impl Planner {
 }
 
 const PLAN_ROUTE: &str = "/grasp.v1.GraspPlanner/Plan";
+const EVALUATE_ROUTE: &str = "/grasp.v1.GraspPlanner/Evaluate";
 
 #[tonic::async_trait]
 impl GraspPlanner for Planner {
@@ -35,22 +36,52 @@ impl GraspPlanner for Planner {
         &self,
         request: Request<pb::PlanRequest>,
     ) -> Result<Response<pb::PlanResponse>, Status> {
+        self.call(PLAN_ROUTE, request, |service, message| async move {
+            let request = core::PlanRequest::try_from(message).map_err(ServiceError::from)?;
+            let response = service.plan(request).await?;
+            Ok(pb::PlanResponse::from(&response))
+        })
+        .await
+    }
+
+    async fn evaluate(
+        &self,
+        request: Request<pb::EvaluateRequest>,
+    ) -> Result<Response<pb::EvaluateResponse>, Status> {
+        self.call(EVALUATE_ROUTE, request, |service, message| async move {
+            let request =
+                grasp_core::eval::EvaluateRequest::try_from(message).map_err(ServiceError::from)?;
+            let response = service.evaluate(request).await?;
+            Ok(pb::EvaluateResponse::from(&response))
+        })
+        .await
+    }
+}
+
+impl Planner {
+    /// One rpc: its span with the request id, the metrics sample, the status mapping, the
+    /// request id echoed in the response metadata.
+    async fn call<M, R, F, Fut>(
+        &self,
+        route: &'static str,
+        request: Request<M>,
+        handle: F,
+    ) -> Result<Response<R>, Status>
+    where
+        F: FnOnce(GraspService, M) -> Fut,
+        Fut: std::future::Future<Output = Result<R, ServiceError>>,
+    {
         let id = request_id(
             request
                 .metadata()
                 .get(REQUEST_ID_HEADER)
                 .and_then(|v| v.to_str().ok()),
         );
-        let span = tracing::info_span!("grpc", request_id = %id, route = PLAN_ROUTE);
+        let span = tracing::info_span!("grpc", request_id = %id, route = route);
         let start = Instant::now();
-        let result = async {
-            let request =
-                core::PlanRequest::try_from(request.into_inner()).map_err(ServiceError::from)?;
-            let response = self.service.plan(request).await?;
-            Ok::<_, ServiceError>(pb::PlanResponse::from(&response))
-        }
-        .instrument(span.clone())
-        .await;
+        let result = handle(self.service.clone(), request.into_inner())
+            .instrument(span.clone())
+            .await;
         let seconds = start.elapsed().as_secs_f64();
         let code = match &result {
             Ok(_) => tonic::Code::Ok,
@@ -58,7 +89,7 @@ impl GraspPlanner for Planner {
         };
         self.service
             .metrics()
-            .observe("grpc", PLAN_ROUTE, &format!("{code:?}"), seconds);
+            .observe("grpc", route, &format!("{code:?}"), seconds);
         span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
         let mut response = result.map(Response::new).map_err(Status::from);
         if let Ok(value) = id.parse() {

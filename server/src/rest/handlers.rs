@@ -8,6 +8,7 @@ use grasp_core::pipeline as core;
 
 use super::AppState;
 use super::dto;
+use super::dto_eval;
 use super::extract::AppJson;
 use crate::error::{ErrorKind, ServiceError};
 
@@ -32,6 +33,34 @@ pub async fn plan(
     let request = core::PlanRequest::try_from(body)?;
     let response = state.service.plan(request).await?;
     Ok(Json(dto::PlanResponse::from(&response)))
+}
+
+/// Scores grasps against known shapes (inline meshes, primitives, library objects by id) or a
+/// cloud: per-grasp verdicts in request order and the SPEC metrics.
+#[utoipa::path(
+    post,
+    path = "/evaluate",
+    request_body = dto_eval::EvaluateRequest,
+    responses(
+        (status = 200, description = "One verdict per grasp and the metrics", body = dto_eval::EvaluateResponse),
+        (status = 400, description = "Malformed request, grasp, shape or cloud", body = dto::ErrorBody),
+        (status = 404, description = "An object_id the server does not know", body = dto::ErrorBody),
+        (status = 413, description = "Body, grasps, objects, mesh size or cloud over the documented limits", body = dto::ErrorBody),
+        (status = 503, description = "Too many plans or evaluations in flight", body = dto::ErrorBody),
+        (status = 504, description = "Evaluation took longer than the request timeout", body = dto::ErrorBody),
+    )
+)]
+pub async fn evaluate(
+    State(state): State<AppState>,
+    AppJson(body): AppJson<dto_eval::EvaluateRequest>,
+) -> Result<Json<dto_eval::EvaluateResponse>, ServiceError> {
+    let request = grasp_core::eval::EvaluateRequest::try_from(body)?;
+    let response = state.service.evaluate(request).await?;
+    // Through the gRPC message: one conversion from the domain for both transports.
+    let wire = grasp_proto::pb::EvaluateResponse::from(&response);
+    let body = dto_eval::EvaluateResponse::try_from(wire)
+        .map_err(|e| ServiceError::new(ErrorKind::Internal, "internal", e.to_string()))?;
+    Ok(Json(body))
 }
 
 /// Liveness: the process answers.

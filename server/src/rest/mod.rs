@@ -2,6 +2,8 @@
 //! metrics), the body limit.
 
 pub mod dto;
+pub mod dto_eval;
+pub mod dto_eval_response;
 pub mod dto_robot;
 mod extract;
 mod handlers;
@@ -29,11 +31,19 @@ pub struct AppState {
 }
 
 /// The routes the server serves (the openapi test checks each is in the contract).
-pub const ROUTES: [&str; 5] = ["/plan", "/healthz", "/readyz", "/metrics", "/openapi.yaml"];
+pub const ROUTES: [&str; 6] = [
+    "/plan",
+    "/evaluate",
+    "/healthz",
+    "/readyz",
+    "/metrics",
+    "/openapi.yaml",
+];
 
 pub fn router(state: AppState) -> Router {
     Router::new()
         .route("/plan", post(handlers::plan))
+        .route("/evaluate", post(handlers::evaluate))
         .route("/healthz", get(handlers::healthz))
         .route("/readyz", get(handlers::readyz))
         .route("/metrics", get(handlers::metrics))

@@ -12,11 +12,12 @@ pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
 #[openapi(
     info(
         title = "graspd",
-        description = "Grasp planning: ranked 6-DoF parallel-jaw grasps for a point cloud. Units: meters, radians, seconds; poses are 16 row-major numbers, quaternions (w, x, y, z).",
+        description = "Grasp planning: ranked 6-DoF parallel-jaw grasps for a point cloud, and their evaluation against known shapes. Units: meters, radians, seconds; poses are 16 row-major numbers, quaternions (w, x, y, z).",
         license(name = "Apache-2.0")
     ),
     paths(
         handlers::plan,
+        handlers::evaluate,
         handlers::healthz,
         handlers::readyz,
         handlers::metrics,
