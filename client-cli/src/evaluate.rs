@@ -106,23 +106,20 @@ pub async fn run(args: &EvaluateArgs) -> Result<EvaluateResponse> {
     };
     if args.grpc {
         let url = args.server.as_deref().unwrap_or("http://127.0.0.1:50051");
-        let core = grasp_core::eval::EvaluateRequest::try_from(request)
-            .map_err(|e| anyhow!("invalid request: {e}"))?;
+        let message =
+            pb::EvaluateRequest::try_from(request).map_err(|e| anyhow!("invalid request: {e}"))?;
         let mut client = pb::grasp_planner_client::GraspPlannerClient::connect(url.to_owned())
             .await
             .map_err(|e| anyhow!("cannot reach graspd at {url}: {e}"))?
             .max_decoding_message_size(usize::MAX)
             .max_encoding_message_size(usize::MAX);
-        let response = client
-            .evaluate(pb::EvaluateRequest::from(&core))
-            .await
-            .map_err(|s| {
-                anyhow!(
-                    "graspd refused the request ({:?}): {}",
-                    s.code(),
-                    s.message()
-                )
-            })?;
+        let response = client.evaluate(message).await.map_err(|s| {
+            anyhow!(
+                "graspd refused the request ({:?}): {}",
+                s.code(),
+                s.message()
+            )
+        })?;
         EvaluateResponse::try_from(response.into_inner()).map_err(|e| anyhow!("{e}"))
     } else {
         let url = args.server.as_deref().unwrap_or("http://127.0.0.1:8080");

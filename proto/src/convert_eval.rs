@@ -313,7 +313,8 @@ fn pb_object(o: &EvalObject) -> pb::EvalObject {
     }
 }
 
-fn pb_cloud(cloud: &CloudInput) -> pb::Cloud {
+/// The wire form of a cloud input (explicit points as f32, the contract's precision).
+pub fn pb_cloud(cloud: &CloudInput) -> pb::Cloud {
     use pb::cloud::Data;
     let data = match cloud {
         CloudInput::Points(points) => Data::Points(pb::Points {

@@ -52,11 +52,28 @@ fn primitive_box() -> Value {
     json!({"shape": {"kind": "box", "half_extents": [0.02, 0.03, 0.04]}, "pose": IDENTITY_AT(0.04)})
 }
 
-/// The request over gRPC: REST DTO → domain → message, the path grasp-cli takes.
+/// The request over gRPC, number for number (the path grasp-cli takes).
 fn grpc_request(body: &Value) -> pb::EvaluateRequest {
     let dto: EvaluateRequest = serde_json::from_value(body.clone()).expect("a valid REST body");
-    let core = grasp_core::eval::EvaluateRequest::try_from(dto).expect("a valid request");
-    pb::EvaluateRequest::from(&core)
+    pb::EvaluateRequest::try_from(dto).expect("a convertible request")
+}
+
+/// Map entries in numeric key order (a JSON object read through `Value` comes back sorted as
+/// strings).
+fn numeric_order(r: &mut EvaluateResponse) {
+    let key = |k: &String| k.parse::<f64>().unwrap_or(f64::INFINITY);
+    r.metrics
+        .precision_at
+        .0
+        .sort_by(|a, b| key(&a.0).total_cmp(&key(&b.0)));
+    r.metrics
+        .ap_per_mu
+        .0
+        .sort_by(|a, b| key(&a.0).total_cmp(&key(&b.0)));
+    r.metrics
+        .effective_grasps
+        .0
+        .sort_by(|a, b| key(&a.0).total_cmp(&key(&b.0)));
 }
 
 async fn grpc_evaluate(
@@ -86,6 +103,7 @@ async fn evaluate_both(s: &Server, body: &Value) -> EvaluateResponse {
     assert_eq!(stages(&rest), stages(&grpc));
     rest.timings_ms.0.clear();
     grpc.timings_ms.0.clear();
+    numeric_order(&mut rest);
     assert_eq!(rest, grpc, "REST and gRPC disagree");
     rest
 }

@@ -3,7 +3,7 @@
 
 pub mod dto;
 pub mod dto_eval;
-pub mod dto_eval_response;
+pub mod dto_eval_pb;
 pub mod dto_robot;
 mod extract;
 mod handlers;

@@ -1,0 +1,297 @@
+//! `/evaluate` between its REST and gRPC shapes. The response: the REST handler converts the
+//! domain response to the gRPC message and then to the REST shape, so the two transports share
+//! one conversion from the domain and cannot disagree; clients (grasp-cli, the e2e tests) use
+//! the same function to print or compare a gRPC answer in the REST shape. The request: REST →
+//! gRPC for clients.
+
+use grasp_core::cloud::io::CloudInput;
+use grasp_core::{Error, Result};
+use grasp_proto::{convert_eval, pb};
+
+use super::dto::{Gripper, Plane};
+use super::dto_eval::{
+    AngleError, Contact, EvalCloudStats, EvalMetrics, EvalObject, EvalScene, EvaluateRequest,
+    EvaluateResponse, EvaluatedObject, GraspInput, GroundTruthGrasp, Mesh, Shape, Verdict,
+};
+use super::ordered::OrderedMap;
+
+fn array<const N: usize>(what: &str, v: Vec<f64>) -> Result<[f64; N]> {
+    let n = v.len();
+    v.try_into().map_err(|_| {
+        Error::invalid(
+            format!("response {what}"),
+            format!("{n} numbers, expected {N}"),
+        )
+    })
+}
+
+/// Map entries ordered by their numeric key (k, μ, label), as the domain lists them.
+fn by_number<V>(map: std::collections::HashMap<String, V>) -> OrderedMap<V> {
+    let mut entries: Vec<(String, V)> = map.into_iter().collect();
+    entries.sort_by(|a, b| {
+        let key = |s: &str| s.parse::<f64>().unwrap_or(f64::INFINITY);
+        key(&a.0).total_cmp(&key(&b.0)).then_with(|| a.0.cmp(&b.0))
+    });
+    OrderedMap(entries)
+}
+
+impl TryFrom<pb::EvaluateResponse> for EvaluateResponse {
+    type Error = Error;
+
+    fn try_from(value: pb::EvaluateResponse) -> Result<Self> {
+        let pb::EvaluateResponse {
+            verdicts,
+            metrics,
+            objects,
+            table,
+            cloud,
+            timings_ms,
+        } = value;
+        let pb::EvalMetrics {
+            grasps,
+            successes,
+            success_rate,
+            precision_at,
+            ap,
+            ap_per_mu,
+            graspable_objects,
+            recall,
+            f1,
+            coverage,
+            pose_angle_error,
+            effective_grasps,
+            effective_grasps_mean,
+        } = metrics.unwrap_or_default();
+        Ok(EvaluateResponse {
+            verdicts: verdicts.into_iter().map(verdict).collect::<Result<_>>()?,
+            metrics: EvalMetrics {
+                grasps,
+                successes,
+                success_rate,
+                precision_at: by_number(precision_at),
+                ap,
+                ap_per_mu: by_number(ap_per_mu),
+                graspable_objects,
+                recall,
+                f1,
+                coverage,
+                pose_angle_error: pose_angle_error.map(
+                    |pb::AngleError {
+                         mean_deg,
+                         median_deg,
+                         count,
+                     }| AngleError {
+                        mean_deg,
+                        median_deg,
+                        count,
+                    },
+                ),
+                effective_grasps: by_number(effective_grasps),
+                effective_grasps_mean,
+            },
+            objects: objects
+                .into_iter()
+                .map(
+                    |pb::EvaluatedObject { label, name, kind }| EvaluatedObject {
+                        label,
+                        name,
+                        kind,
+                    },
+                )
+                .collect(),
+            table: table
+                .map(|pb::Plane { normal, d }| {
+                    Ok::<_, Error>(Plane {
+                        normal: array("table.normal", normal)?,
+                        d,
+                    })
+                })
+                .transpose()?,
+            cloud: cloud.map(
+                |pb::EvalCloudStats {
+                     input_points,
+                     dropped_non_finite,
+                     table_points,
+                     normals_estimated,
+                 }| EvalCloudStats {
+                    input_points,
+                    dropped_non_finite,
+                    table_points,
+                    normals_estimated,
+                },
+            ),
+            timings_ms: OrderedMap(
+                timings_ms
+                    .into_iter()
+                    .map(|pb::StageTiming { stage, ms }| (stage, ms))
+                    .collect(),
+            ),
+        })
+    }
+}
+
+fn verdict(v: pb::Verdict) -> Result<Verdict> {
+    let pb::Verdict {
+        success,
+        reason,
+        quality_mu,
+        min_mu,
+        contacts,
+        object,
+        closed_width,
+        collided_with,
+    } = v;
+    Ok(Verdict {
+        success,
+        reason,
+        quality_mu,
+        min_mu,
+        contacts: contacts
+            .into_iter()
+            .map(
+                |pb::Contact {
+                     point,
+                     normal,
+                     object,
+                 }| {
+                    Ok(Contact {
+                        point: array("contact point", point)?,
+                        normal: array("contact normal", normal)?,
+                        object,
+                    })
+                },
+            )
+            .collect::<Result<_>>()?,
+        object,
+        closed_width,
+        collided_with,
+    })
+}
+
+/// The gRPC message of a REST request, for clients that speak gRPC (grasp-cli, the e2e tests).
+/// Poses, meshes and planes are copied number for number, so both transports hand the core the
+/// same values; explicit cloud points become f32, the gRPC contract's precision.
+impl TryFrom<EvaluateRequest> for pb::EvaluateRequest {
+    type Error = Error;
+
+    fn try_from(value: EvaluateRequest) -> Result<Self> {
+        let EvaluateRequest {
+            grasps,
+            scene,
+            cloud,
+            table,
+            ground_truth,
+            gripper,
+            friction_threshold,
+        } = value;
+        use pb::evaluate_request::Target;
+        let plane = |Plane { normal, d }: Plane| pb::Plane {
+            normal: normal.to_vec(),
+            d,
+        };
+        let target = match (scene, cloud) {
+            (Some(EvalScene { objects, table }), None) => Some(Target::Scene(pb::EvalScene {
+                objects: objects.into_iter().map(pb_object).collect(),
+                table: table.map(plane),
+            })),
+            (None, Some(cloud)) => Some(Target::Cloud(pb::EvalCloud {
+                cloud: Some(convert_eval::pb_cloud(&CloudInput::try_from(cloud)?)),
+                table: table.map(plane),
+            })),
+            // Left for the server to refuse, with its own message.
+            _ => None,
+        };
+        Ok(pb::EvaluateRequest {
+            grasps: grasps
+                .into_iter()
+                .map(|GraspInput { pose, width, score }| pb::GraspInput { pose, width, score })
+                .collect(),
+            target,
+            ground_truth: ground_truth
+                .into_iter()
+                .map(
+                    |GroundTruthGrasp {
+                         pose,
+                         width,
+                         score,
+                         object,
+                     }| pb::GroundTruthGrasp {
+                        pose,
+                        width,
+                        score,
+                        object,
+                    },
+                )
+                .collect(),
+            gripper: gripper.map(
+                |Gripper {
+                     max_width,
+                     finger_thickness,
+                     finger_depth,
+                     finger_length,
+                     finger_tip_z,
+                     palm_thickness,
+                     mass,
+                 }| pb::GripperOverrides {
+                    max_width,
+                    finger_thickness,
+                    finger_depth,
+                    finger_length,
+                    finger_tip_z,
+                    palm_thickness,
+                    mass,
+                },
+            ),
+            friction_threshold,
+        })
+    }
+}
+
+fn pb_object(o: EvalObject) -> pb::EvalObject {
+    let EvalObject {
+        mesh,
+        object_id,
+        shape,
+        pose,
+        label,
+        name,
+    } = o;
+    use pb::eval_object::Shape as S;
+    let packed = |vertices: Vec<[f64; 3]>, faces: Vec<[u32; 3]>| pb::Mesh {
+        vertices: vertices.into_iter().flatten().collect(),
+        faces: faces.into_iter().flatten().collect(),
+    };
+    // A request with several forms keeps the first here; the REST side refuses it.
+    let shape = match (mesh, object_id, shape) {
+        (Some(Mesh { vertices, faces }), _, _) => Some(S::Mesh(packed(vertices, faces))),
+        (None, Some(id), _) => Some(S::ObjectId(id)),
+        (None, None, Some(shape)) => Some(match shape {
+            Shape::Box { half_extents } => S::Box(pb::BoxShape {
+                half_extents: half_extents.to_vec(),
+            }),
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => S::Cylinder(pb::CylinderShape {
+                radius,
+                half_height,
+            }),
+            Shape::Sphere { radius } => S::Sphere(pb::SphereShape { radius }),
+            Shape::Capsule {
+                radius,
+                half_height,
+            } => S::Capsule(pb::CapsuleShape {
+                radius,
+                half_height,
+            }),
+            Shape::Mesh { vertices, faces } => S::Mesh(packed(vertices, faces)),
+        }),
+        (None, None, None) => None,
+    };
+    pb::EvalObject {
+        shape,
+        pose,
+        label,
+        name: name.unwrap_or_default(),
+    }
+}
