@@ -70,9 +70,34 @@ pub fn start_in_process(config: grasp_server::Config) -> Server {
                 http: format!("http://{}", http.local_addr().expect("addr")),
                 grpc: format!("http://{}", grpc.local_addr().expect("addr")),
             };
+            let ready = format!("{}/readyz", urls.http);
+            let serving = tokio::spawn(grasp_server::serve(
+                config,
+                http,
+                grpc,
+                std::future::pending(),
+            ));
+            // The addresses are handed out only once the server says it is ready (it loads the
+            // object library and the model first): a test must never race its startup.
+            let client = reqwest::Client::new();
+            loop {
+                if serving.is_finished() {
+                    panic!("in-process graspd exited: {:?}", serving.await);
+                }
+                if client
+                    .get(&ready)
+                    .send()
+                    .await
+                    .is_ok_and(|r| r.status().is_success())
+                {
+                    break;
+                }
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
             tx.send(urls).expect("report the addresses");
-            grasp_server::serve(config, http, grpc, std::future::pending())
+            serving
                 .await
+                .expect("in-process graspd task")
                 .expect("in-process graspd");
         });
     });
@@ -97,18 +122,26 @@ pub async fn grpc_client(s: &Server) -> GraspPlannerClient<Channel> {
 
 /// POSTs a JSON body (as raw bytes) to `/plan`: status and parsed body.
 pub async fn rest_plan(s: &Server, body: impl Into<reqwest::Body>) -> (u16, Value) {
+    rest_post(s, "/plan", body).await
+}
+
+/// POSTs a JSON body (as raw bytes) to `path`: status and parsed body.
+pub async fn rest_post(s: &Server, path: &str, body: impl Into<reqwest::Body>) -> (u16, Value) {
     let response = reqwest::Client::new()
-        .post(format!("{}/plan", s.http))
+        .post(format!("{}{path}", s.http))
         .header("content-type", "application/json")
         .body(body)
         .send()
         .await
-        .expect("POST /plan");
+        .unwrap_or_else(|e| panic!("POST {path}: {e}"));
     let status = response.status().as_u16();
-    let bytes = response.bytes().await.expect("read /plan body");
+    let bytes = response
+        .bytes()
+        .await
+        .unwrap_or_else(|e| panic!("read the {path} body: {e}"));
     let value = serde_json::from_slice(&bytes).unwrap_or_else(|e| {
         panic!(
-            "/plan answered {status} with non-JSON ({e}): {}",
+            "{path} answered {status} with non-JSON ({e}): {}",
             String::from_utf8_lossy(&bytes)
         )
     });

@@ -6,11 +6,13 @@ pub mod functional;
 pub mod functional_scene;
 pub mod generate;
 pub mod json;
+pub mod library;
 pub mod noise;
 pub mod query;
 mod raycast;
 pub mod render;
 pub mod shape;
+pub mod spec;
 pub mod surface;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
@@ -18,10 +20,12 @@ pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame
 pub use functional_scene::{FunctionalScene, generate_functional};
 pub use generate::{GeneratorConfig, generate};
 pub use json::CloudRecord;
+pub use library::{LibraryObject, ObjectLibrary};
 pub use noise::{NoiseLevel, NoiseParams};
 pub use query::Obstacle;
 pub use render::{DepthFrame, LabeledCloud, render};
 pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
+pub use spec::ShapeSpec;
 
 #[cfg(test)]
 mod fixtures;
