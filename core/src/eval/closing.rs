@@ -184,7 +184,7 @@ impl<'a> Evaluator<'a> {
         for &i in candidates {
             let o = &self.objects[i];
             if !aabb.intersects(&self.bounds[i])
-                || !intersects(pose, cuboid, &o.pose, o.shape.as_shape())?
+                || !o.shape.intersects_cuboid(&o.pose, pose, cuboid)?
             {
                 continue;
             }
@@ -271,20 +271,21 @@ pub fn finger_at(g: &GripperGeometry, pose: &Pose, side: Side, pad_x: Real) -> (
     g.shapes_at(&shifted, 0.0)[side.index()]
 }
 
-/// GJK/EPA closest points between a finger and a convex object within `prediction`: the point on
-/// the object and its outward normal there.
+/// GJK closest points between a finger and an object within `prediction` (per nearby triangle on
+/// a mesh): the point on the object and its outward normal there.
 fn closest_contact(
     finger_pose: &Pose,
     finger: &Cuboid,
     object: &SceneObject,
     prediction: Real,
 ) -> Option<Contact> {
-    let support = object.shape.as_shape().as_support_map()?;
-    let pos12 = finger_pose.inv_mul(&object.pose);
-    let c = query::details::contact_support_map_support_map(&pos12, finger, support, prediction)?;
+    let (point, normal) =
+        object
+            .shape
+            .closest_contact(&object.pose, finger_pose, finger, prediction)?;
     Some(Contact {
-        point: object.pose * c.point2,
-        normal: object.pose.rotation * c.normal2,
+        point,
+        normal,
         object: Some(object.label),
     })
 }

@@ -128,13 +128,12 @@ fn sample_object(
         let Some((p, n)) = surface_sample(object, &center, reach, rng) else {
             continue;
         };
-        // The opposite surface along −n: cast back towards p from outside the object.
-        let back = Ray::new(p - n * reach, n);
-        let Some((t, n_far)) = object.shape.cast_ray(&object.pose, &back, reach) else {
+        // The opposite surface along −n: where the line through p leaves the solid (on a
+        // non-convex mesh the other side of the wall through p, not the far side of the object).
+        let Some((width, n_far)) = object.shape.exit(&object.pose, &p, &-n, reach) else {
             continue;
         };
-        let q = back.origin + n * t;
-        let width = (q - p).norm();
+        let q = p - n * width;
         if width < 1e-3 || width >= max_width {
             continue;
         }

@@ -22,3 +22,5 @@ pub use verdict::{ClosingOutcome, Contact, EvalConfig, Verdict, VerdictReason};
 
 #[cfg(test)]
 mod fixtures;
+#[cfg(test)]
+mod mesh_tests;

@@ -1,8 +1,9 @@
 //! Hand-built camera-frame scenes for the tests of this module.
 
 use crate::cloud::io::Intrinsics;
-use crate::math::{Pose, Real, Rotation, Vector};
+use crate::math::{Point, Pose, Real, Rotation, Vector};
 use crate::scene::description::{Camera, Scene, SceneFrame, Table};
+use crate::scene::mesh::volume_and_centroid;
 use crate::scene::shape::{ObjectShape, SceneObject};
 
 /// A camera-frame scene whose table top faces the camera at depth `table_depth`, with a camera
@@ -41,4 +42,65 @@ pub fn object(label: u32, shape: ObjectShape, pose: Pose) -> SceneObject {
         shape,
         pose,
     }
+}
+
+/// A closed prism: the polygon `ring` of the (x, z) plane (listed counter-clockwise in (x, z)),
+/// extruded over y ∈ [−half_depth, half_depth], its two caps triangulated by `caps` (index
+/// triples into `ring`, counter-clockwise in (x, z)). Faces are turned outward by the sign of the
+/// enclosed volume.
+pub fn prism(ring: &[(Real, Real)], caps: &[[u32; 3]], half_depth: Real) -> ObjectShape {
+    let n = ring.len() as u32;
+    let mut vertices: Vec<Point> = ring
+        .iter()
+        .map(|&(x, z)| Point::new(x, half_depth, z))
+        .collect();
+    vertices.extend(ring.iter().map(|&(x, z)| Point::new(x, -half_depth, z)));
+    let mut faces: Vec<[u32; 3]> = caps.to_vec();
+    faces.extend(caps.iter().map(|&[a, b, c]| [c + n, b + n, a + n]));
+    for i in 0..n {
+        let j = (i + 1) % n;
+        faces.push([j, i, i + n]);
+        faces.push([j, i + n, j + n]);
+    }
+    if volume_and_centroid(&vertices, &faces).is_none() {
+        for f in &mut faces {
+            f.swap(1, 2);
+        }
+    }
+    ObjectShape::mesh(vertices, faces).unwrap()
+}
+
+/// A U-shaped channel standing open side up: outer width 2·`half_width` along x, walls and floor
+/// `wall` thick, `height` tall (z from 0), `2·half_depth` deep along y. Non-convex: the slot
+/// between the walls is outside the solid but inside its convex hull.
+pub fn u_channel(half_width: Real, wall: Real, height: Real, half_depth: Real) -> ObjectShape {
+    let (a, t, h) = (half_width, wall, height);
+    // The floor's top edge carries the walls' inner corners and the points (±a, t) on the outer
+    // sides, so that the caps split into a floor and two walls without T-junctions.
+    let ring = [
+        (-a, 0.0),   // 0
+        (a, 0.0),    // 1
+        (a, t),      // 2
+        (a, h),      // 3
+        (a - t, h),  // 4
+        (a - t, t),  // 5
+        (-a + t, t), // 6
+        (-a + t, h), // 7
+        (-a, h),     // 8
+        (-a, t),     // 9
+    ];
+    let caps = [
+        // floor: 0 1 2 5 6 9
+        [0, 1, 2],
+        [0, 2, 5],
+        [0, 5, 6],
+        [0, 6, 9],
+        // right wall: 5 2 3 4
+        [5, 2, 3],
+        [5, 3, 4],
+        // left wall: 9 6 7 8
+        [9, 6, 7],
+        [9, 7, 8],
+    ];
+    prism(&ring, &caps, half_depth)
 }

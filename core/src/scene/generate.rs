@@ -13,7 +13,6 @@ use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, Rotation, Vector, na};
 use crate::rng::SplitMix64;
 use crate::scene::description::{Camera, Scene, SceneFrame, Table};
-use crate::scene::query;
 use crate::scene::shape::{Label, ObjectShape, SceneObject};
 
 /// Knobs of the generator; the defaults are the benchmark's.
@@ -188,7 +187,7 @@ fn is_free(
     clearance: Real,
 ) -> Result<bool> {
     for other in placed {
-        let d = query::distance(pose, shape.as_shape(), &other.pose, other.shape.as_shape())?;
+        let d = shape.distance_to(pose, &other.shape, &other.pose)?;
         if d < clearance {
             return Ok(false);
         }
@@ -237,8 +236,9 @@ mod tests {
     use proptest::prelude::*;
 
     fn table_distance(scene: &Scene, o: &SceneObject) -> Real {
-        let slab = scene.table.slab();
-        query::distance(&scene.table.slab_pose(), &slab, &o.pose, o.shape.as_shape()).unwrap()
+        ObjectShape::Box(scene.table.slab())
+            .distance_to(&scene.table.slab_pose(), &o.shape, &o.pose)
+            .unwrap()
     }
 
     proptest! {
@@ -273,8 +273,7 @@ mod tests {
                     ObjectShape::Sphere(_) | ObjectShape::Mesh(_) => {}
                 }
                 for b in &scene.objects[i + 1..] {
-                    let d = query::distance(&a.pose, a.shape.as_shape(), &b.pose, b.shape.as_shape())
-                        .unwrap();
+                    let d = a.shape.distance_to(&a.pose, &b.shape, &b.pose).unwrap();
                     prop_assert!(d >= config.clearance - 1e-9, "{} and {} are {d} apart", a.name, b.name);
                 }
             }

@@ -4,6 +4,7 @@
 pub mod description;
 pub mod generate;
 pub mod json;
+pub mod mesh;
 pub mod noise;
 pub mod query;
 mod raycast;
@@ -13,12 +14,13 @@ pub mod shape;
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use generate::{GeneratorConfig, generate};
 pub use json::CloudRecord;
+pub use mesh::Mesh;
 pub use noise::{NoiseLevel, NoiseParams};
 pub use query::Obstacle;
 pub use render::{DepthFrame, LabeledCloud, render};
 pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
 
 #[cfg(test)]
-mod fixtures;
+pub(crate) mod fixtures;
 #[cfg(test)]
 mod shipped_example;

@@ -31,7 +31,7 @@ impl Scene {
                 hits.push(Obstacle::Table);
             }
             for o in &self.objects {
-                if intersects(&b.pose, &cuboid, &o.pose, o.shape.as_shape())? {
+                if o.shape.intersects_cuboid(&o.pose, &b.pose, &cuboid)? {
                     hits.push(Obstacle::Object(o.label));
                 }
             }
@@ -126,6 +126,55 @@ mod tests {
         );
         assert!(scene.collides(&[finger(0.115, 0.75)]).unwrap());
         assert!(!scene.collides(&[finger(0.14, 0.75)]).unwrap());
+    }
+
+    /// The box mesh collides exactly where the box primitive does, including fingers wholly
+    /// inside it (which parry's surface test alone would call free).
+    #[test]
+    fn a_box_mesh_collides_like_the_box_primitive() {
+        let h = Vector::new(0.04, 0.05, 0.03);
+        let pose = Pose::from_parts(
+            Vector::new(0.0, 0.0, 0.75).into(),
+            Rotation::from_euler_angles(0.0, 0.0, 0.4),
+        );
+        let scenes = [
+            ObjectShape::cuboid(h).unwrap(),
+            crate::scene::shape::box_mesh(h),
+        ]
+        .map(|shape| {
+            let mut scene = facing_table(0.8, 64, 48);
+            scene.objects.push(object(1, shape, pose));
+            scene
+        });
+        let inside = finger(0.0, 0.75);
+        assert_eq!(
+            scenes[1].collisions(&[inside]).unwrap(),
+            vec![Obstacle::Object(1)]
+        );
+        let mut rng = SplitMix64::new(4);
+        let mut hits = 0;
+        for _ in 0..400 {
+            let b = OrientedBox::new(
+                Pose::from_parts(
+                    Vector::new(
+                        rng.range(-0.08, 0.08),
+                        rng.range(-0.08, 0.08),
+                        rng.range(0.68, 0.8),
+                    )
+                    .into(),
+                    Rotation::from_scaled_axis(rng.unit_vector() * rng.range(0.0, 3.0)),
+                ),
+                Vector::new(0.005, 0.011, 0.0225),
+            )
+            .unwrap();
+            let [a, m] = [&scenes[0], &scenes[1]].map(|s| s.collisions(&[b]).unwrap());
+            assert_eq!(a, m, "{b:?}");
+            hits += a.contains(&Obstacle::Object(1)) as usize;
+        }
+        assert!(
+            hits > 50 && hits < 350,
+            "{hits} of 400 boxes hit the object"
+        );
     }
 
     #[test]

@@ -354,4 +354,34 @@ mod tests {
         let frame = render(&scene, NoiseLevel::None, 0).unwrap();
         assert!(frame.labels.iter().all(|l| *l == Some(TABLE_LABEL)));
     }
+
+    /// The mesh path of the renderer (BVH ray casts) gives the primitive's image: the same labels
+    /// pixel for pixel and the same depth to 1e-9 m, on a tilted box.
+    #[test]
+    fn a_box_mesh_renders_like_the_box_primitive() {
+        let h = Vector::new(0.04, 0.03, 0.05);
+        let pose = Pose::from_parts(
+            Vector::new(0.02, -0.01, 0.6).into(),
+            Rotation::from_euler_angles(0.5, -0.3, 0.8),
+        );
+        let frames = [
+            ObjectShape::cuboid(h).unwrap(),
+            crate::scene::shape::box_mesh(h),
+        ]
+        .map(|shape| {
+            let mut scene = facing_table(0.8, 160, 120);
+            scene.objects.push(object(1, shape, pose));
+            render(&scene, NoiseLevel::None, 0).unwrap()
+        });
+        assert_eq!(frames[0].labels, frames[1].labels);
+        let worst = frames[0]
+            .depth
+            .iter()
+            .zip(&frames[1].depth)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, Real::max);
+        assert!(worst < 1e-9, "depth differs by {worst}");
+        let on_box = frames[1].labels.iter().filter(|l| **l == Some(1)).count();
+        assert!(on_box > 1000, "{on_box} box pixels");
+    }
 }
