@@ -10,6 +10,7 @@ pub mod query;
 mod raycast;
 pub mod render;
 pub mod shape;
+pub mod stl;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use generate::{GeneratorConfig, generate};
