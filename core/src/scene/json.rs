@@ -11,7 +11,9 @@
 //!               "pose": [16]}],
 //!  "cloud": {...}}
 //! ```
-//! `cloud` is optional: how a cloud shipped next to the file was made.
+//! `cloud` is optional: how a cloud shipped next to the file was made. Besides the primitives a
+//! shape is an inline mesh `{"kind": "mesh", "vertices": [[x, y, z], ...], "faces": [[i, j, k],
+//! ...]}` or a library mesh by name `{"kind": "ycb", "id": "025_mug"}` ([`MeshResolver`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -118,6 +120,17 @@ enum ShapeDto {
         vertices: Vec<[Real; 3]>,
         faces: Vec<[u32; 3]>,
     },
+    /// A mesh of a library (`{"kind": "ycb", "id": "025_mug"}`), resolved when the file is read;
+    /// a YCB mesh inline would be 16 384 triangles.
+    Ycb {
+        id: String,
+    },
+}
+
+/// Resolves the library meshes a scene file names (`{"kind": "ycb", "id": ...}`).
+pub trait MeshResolver {
+    /// The shape of library object `id`, the one the file was written with.
+    fn resolve(&self, id: &str) -> Result<ObjectShape>;
 }
 
 impl Scene {
@@ -156,8 +169,23 @@ impl Scene {
         text
     }
 
-    /// Parses and validates a scene file.
+    /// Parses and validates a scene file without library meshes (a `ycb` shape is an error).
     pub fn from_json(text: &str) -> Result<(Scene, Option<CloudRecord>)> {
+        Self::parse_json(text, None)
+    }
+
+    /// Parses and validates a scene file, resolving library meshes with `library`.
+    pub fn from_json_with(
+        text: &str,
+        library: &dyn MeshResolver,
+    ) -> Result<(Scene, Option<CloudRecord>)> {
+        Self::parse_json(text, Some(library))
+    }
+
+    fn parse_json(
+        text: &str,
+        library: Option<&dyn MeshResolver>,
+    ) -> Result<(Scene, Option<CloudRecord>)> {
         let file: SceneFile =
             serde_json::from_str(text).map_err(|e| Error::parse("scene json", e.to_string()))?;
         let SceneFile {
@@ -213,7 +241,7 @@ impl Scene {
         };
         let objects = objects
             .into_iter()
-            .map(parse_object)
+            .map(|o| parse_object(o, library))
             .collect::<Result<Vec<_>>>()?;
         let scene = Scene {
             frame,
@@ -241,9 +269,12 @@ fn object_dto(o: &SceneObject) -> ObjectDto {
             radius: c.radius,
             half_height: c.half_height(),
         },
-        ObjectShape::Mesh(m) => ShapeDto::Mesh {
-            vertices: m.vertices().iter().map(|v| v.coords.into()).collect(),
-            faces: m.indices().to_vec(),
+        ObjectShape::Mesh(m) => match m.library_id() {
+            Some(id) => ShapeDto::Ycb { id: id.to_string() },
+            None => ShapeDto::Mesh {
+                vertices: m.vertices().iter().map(|v| v.coords.into()).collect(),
+                faces: m.indices().to_vec(),
+            },
         },
     };
     ObjectDto {
@@ -254,7 +285,7 @@ fn object_dto(o: &SceneObject) -> ObjectDto {
     }
 }
 
-fn parse_object(dto: ObjectDto) -> Result<SceneObject> {
+fn parse_object(dto: ObjectDto, library: Option<&dyn MeshResolver>) -> Result<SceneObject> {
     let ObjectDto {
         label,
         name,
@@ -275,6 +306,13 @@ fn parse_object(dto: ObjectDto) -> Result<SceneObject> {
         ShapeDto::Mesh { vertices, faces } => {
             ObjectShape::mesh(vertices.into_iter().map(Point::from).collect(), faces)
         }
+        ShapeDto::Ycb { id } => match library {
+            Some(library) => library.resolve(&id),
+            None => Err(Error::Unsupported {
+                what: format!("ycb object `{id}` of `{name}`"),
+                reason: "this scene file needs a mesh library to resolve it".into(),
+            }),
+        },
     }?;
     Ok(SceneObject {
         pose: parse_pose(&format!("pose of object `{name}`"), &pose)?,

@@ -9,17 +9,20 @@ pub mod noise;
 pub mod query;
 mod raycast;
 pub mod render;
+pub mod resting;
 pub mod shape;
 pub mod stl;
+pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use generate::{GeneratorConfig, generate};
-pub use json::CloudRecord;
+pub use json::{CloudRecord, MeshResolver};
 pub use mesh::Mesh;
 pub use noise::{NoiseLevel, NoiseParams};
 pub use query::Obstacle;
 pub use render::{DepthFrame, LabeledCloud, render};
 pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
+pub use ycb::{Split, YcbLibrary, YcbObject};
 
 #[cfg(test)]
 pub(crate) mod fixtures;
