@@ -1,6 +1,8 @@
-//! Procedural tabletop scenes, deterministic from a `u64` seed: 1–8 primitives in stable resting
-//! poses, not touching each other, and a camera looking at the table center (SPEC "Data",
-//! the benchmark issue).
+//! Procedural tabletop scenes, deterministic from a `u64` seed: 1–8 objects (primitives, YCB
+//! meshes of one split, or a mix: [`ObjectSource`]) in stable resting poses, not touching each
+//! other, and a camera looking at the table center (SPEC "Data", the benchmark issue). A YCB
+//! object rests on one of its stable hull faces drawn by the face's probability
+//! ([`crate::scene::resting`]), at a uniform random yaw and position.
 //!
 //! Scenes are built in the table frame (top surface at z = 0, +z up). Object sizes are chosen
 //! so that most objects fit the default gripper opening (0.085 m) across at least one axis with
@@ -13,7 +15,29 @@ use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, Rotation, Vector, na};
 use crate::rng::SplitMix64;
 use crate::scene::description::{Camera, Scene, SceneFrame, Table};
+use crate::scene::resting;
 use crate::scene::shape::{Label, ObjectShape, SceneObject};
+use crate::scene::ycb::{Split, YcbLibrary};
+
+/// Where the generator's objects come from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObjectSource {
+    /// Procedural boxes, cylinders, spheres and capsules (needs no library).
+    Primitives,
+    /// YCB meshes of one split only (needs a [`YcbLibrary`] of that split).
+    Ycb(Split),
+    /// Each object a YCB mesh of `split` with probability `ycb_fraction`, else a primitive.
+    Mixed { split: Split, ycb_fraction: Real },
+}
+
+impl ObjectSource {
+    fn split(&self) -> Option<Split> {
+        match *self {
+            ObjectSource::Primitives => None,
+            ObjectSource::Ycb(split) | ObjectSource::Mixed { split, .. } => Some(split),
+        }
+    }
+}
 
 /// Knobs of the generator; the defaults are the benchmark's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +57,8 @@ pub struct GeneratorConfig {
     pub elevation_deg: (Real, Real),
     pub distance: (Real, Real),
     pub max_yaw_deg: Real,
+    /// Primitives by default; YCB sources need [`generate_with`] and a library of their split.
+    pub source: ObjectSource,
 }
 
 impl Default for GeneratorConfig {
@@ -47,6 +73,7 @@ impl Default for GeneratorConfig {
             elevation_deg: (30.0, 80.0),
             distance: (0.5, 0.9),
             max_yaw_deg: 15.0,
+            source: ObjectSource::Primitives,
         }
     }
 }
@@ -73,7 +100,11 @@ impl GeneratorConfig {
             && self.elevation_deg.1 < 90.0
             && 0.0 < self.distance.0
             && self.distance.0 <= self.distance.1
-            && (0.0..=180.0).contains(&self.max_yaw_deg);
+            && (0.0..=180.0).contains(&self.max_yaw_deg)
+            && match self.source {
+                ObjectSource::Mixed { ycb_fraction, .. } => (0.0..=1.0).contains(&ycb_fraction),
+                _ => true,
+            };
         if !ok {
             return Err(Error::invalid(
                 "generator config",
@@ -85,8 +116,37 @@ impl GeneratorConfig {
 }
 
 /// Generates the scene of `seed`: the same seed and config give the same scene bit for bit.
+/// Primitives only; a YCB source is an error here (use [`generate_with`]).
 pub fn generate(seed: u64, config: &GeneratorConfig) -> Result<Scene> {
+    generate_with(seed, config, None)
+}
+
+/// [`generate`] with the YCB library a YCB source draws from; it must hold the config's split.
+/// With [`ObjectSource::Primitives`] the library is not used and the scene equals `generate`'s.
+pub fn generate_with(
+    seed: u64,
+    config: &GeneratorConfig,
+    library: Option<&YcbLibrary>,
+) -> Result<Scene> {
     config.validate()?;
+    let library = match (config.source.split(), library) {
+        (None, _) => None,
+        (Some(split), Some(lib)) if lib.split() == split && !lib.objects().is_empty() => Some(lib),
+        (Some(split), other) => {
+            return Err(Error::invalid(
+                "generator config",
+                format!(
+                    "object source {:?} needs a YCB library of the {} split, got {}",
+                    config.source,
+                    split.as_str(),
+                    other.map_or("none".into(), |l| format!(
+                        "the {} split",
+                        l.split().as_str()
+                    ))
+                ),
+            ));
+        }
+    };
     let mut rng = SplitMix64::new(seed);
     let mut camera_rng = rng.fork();
     let mut object_rng = rng.fork();
@@ -98,7 +158,28 @@ pub fn generate(seed: u64, config: &GeneratorConfig) -> Result<Scene> {
     let mut objects: Vec<SceneObject> = Vec::with_capacity(count);
     for _ in 0..count {
         let label = objects.len() as Label + 1;
-        let (shape, resting) = draw_shape(&mut object_rng, config.wide_fraction)?;
+        let ycb = match (config.source, library) {
+            (ObjectSource::Ycb(_), Some(lib)) => Some(lib),
+            (ObjectSource::Mixed { ycb_fraction, .. }, Some(lib))
+                if object_rng.uniform() < ycb_fraction =>
+            {
+                Some(lib)
+            }
+            _ => None,
+        };
+        let (shape, resting, kind) = match ycb {
+            Some(lib) => {
+                let o = &lib.objects()[object_rng.below(lib.objects().len())];
+                let r = resting::draw(&o.resting, &mut object_rng)
+                    .expect("library objects have stable poses");
+                (o.shape.clone(), r.placed(0.0, 0.0, 0.0), o.name.clone())
+            }
+            None => {
+                let (shape, resting) = draw_shape(&mut object_rng, config.wide_fraction)?;
+                let kind = shape.kind().to_string();
+                (shape, resting, kind)
+            }
+        };
         for _ in 0..PLACEMENT_TRIES {
             let (hx, hy) = config.placement_half_extents;
             let yaw = Rotation::from_axis_angle(&Vector::z_axis(), object_rng.range(0.0, TAU));
@@ -108,7 +189,7 @@ pub fn generate(seed: u64, config: &GeneratorConfig) -> Result<Scene> {
             if is_free(&shape, &pose, &objects, config.clearance)? {
                 objects.push(SceneObject {
                     label,
-                    name: format!("{}_{label}", shape.kind()),
+                    name: format!("{kind}_{label}"),
                     shape,
                     pose,
                 });
@@ -186,7 +267,17 @@ fn is_free(
     placed: &[SceneObject],
     clearance: Real,
 ) -> Result<bool> {
+    let bounds = shape.aabb(pose);
     for other in placed {
+        // The bounding boxes' gap bounds the shapes' distance from below: far pairs skip the
+        // exact query (a mesh pair's costs a BVH traversal).
+        let o = other.shape.aabb(&other.pose);
+        let gap = (bounds.mins - o.maxs)
+            .sup(&(o.mins - bounds.maxs))
+            .sup(&Vector::zeros());
+        if gap.norm() >= clearance {
+            continue;
+        }
         let d = shape.distance_to(pose, &other.shape, &other.pose)?;
         if d < clearance {
             return Ok(false);

@@ -15,7 +15,7 @@ pub mod stl;
 pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
-pub use generate::{GeneratorConfig, generate};
+pub use generate::{GeneratorConfig, ObjectSource, generate, generate_with};
 pub use json::{CloudRecord, MeshResolver};
 pub use mesh::Mesh;
 pub use noise::{NoiseLevel, NoiseParams};
