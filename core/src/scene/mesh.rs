@@ -10,10 +10,13 @@
 //! its geometric normal.
 
 use std::ops::Deref;
+use std::sync::OnceLock;
 
 use crate::error::{Error, Result};
 use crate::math::parry::query::{self, PointQuery, Ray, RayCast};
-use crate::math::parry::shape::{Cuboid, FeatureId, Shape, TriMesh, TriMeshFlags};
+use crate::math::parry::shape::{
+    ConvexPolyhedron, Cuboid, FeatureId, Shape, TriMesh, TriMeshFlags,
+};
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
 
 /// Largest distance (m) of a mesh vertex from the mesh's origin: a tabletop object beyond 1 m is
@@ -37,6 +40,8 @@ const EXIT_OFFSET: Real = 1e-7;
 pub struct Mesh {
     trimesh: TriMesh,
     library_id: Option<String>,
+    /// The convex hull, computed on first use (`None`: degenerate, e.g. a flat mesh).
+    hull: OnceLock<Option<ConvexPolyhedron>>,
 }
 
 impl Deref for Mesh {
@@ -104,6 +109,7 @@ impl Mesh {
         Ok(Self {
             trimesh,
             library_id: None,
+            hull: OnceLock::new(),
         })
     }
 
@@ -120,6 +126,15 @@ impl Mesh {
 
     pub fn trimesh(&self) -> &TriMesh {
         &self.trimesh
+    }
+
+    /// The convex hull of the vertices (parry's quickhull, computed once on first use): a convex
+    /// shape that contains the mesh, so its distance to another shape bounds the mesh's from
+    /// below. `None` for a degenerate (flat) mesh.
+    pub fn convex_hull(&self) -> Option<&ConvexPolyhedron> {
+        self.hull
+            .get_or_init(|| ConvexPolyhedron::from_convex_hull(self.trimesh.vertices()))
+            .as_ref()
     }
 
     /// Volume enclosed by the mesh and its centroid (the center of mass at uniform density), by
