@@ -7,27 +7,35 @@ pub mod functional_scene;
 pub mod generate;
 pub mod json;
 pub mod library;
+pub mod mesh;
 pub mod noise;
+pub mod occlusion;
 pub mod query;
 mod raycast;
 pub mod render;
+pub mod resting;
 pub mod shape;
 pub mod spec;
+pub mod stl;
 pub mod surface;
+pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame};
 pub use functional_scene::{FunctionalScene, generate_functional};
-pub use generate::{GeneratorConfig, generate};
-pub use json::CloudRecord;
+pub use generate::{GeneratorConfig, ObjectSource, generate, generate_with};
+pub use json::{CloudRecord, MeshResolver};
 pub use library::{LibraryObject, ObjectLibrary};
+pub use mesh::Mesh;
 pub use noise::{NoiseLevel, NoiseParams};
+pub use occlusion::{OCCLUSION_LEVELS, OcclusionVariant, occlusion_series};
 pub use query::Obstacle;
 pub use render::{DepthFrame, LabeledCloud, render};
 pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
 pub use spec::ShapeSpec;
+pub use ycb::{Split, YcbLibrary, YcbObject};
 
 #[cfg(test)]
-mod fixtures;
+pub(crate) mod fixtures;
 #[cfg(test)]
 mod shipped_example;
