@@ -6,7 +6,9 @@ tract and compare (tolerance 1e-4, issue 4).
         --data /work/data/train-v1 [--sample 0] [--out core/tests/fixtures/network]
 
 Layout (names exactly the contract's tensor names, .npy format 1.0, little-endian, C order):
-    OUT/inputs/{xyz,normals,sa1_idx,sa2_idx,fp2_idx,fp2_w,fp1_idx,fp1_w}.npy   B = 1; indices int64
+    OUT/inputs/{xyz,normals,sa1_idx,sa2_idx,fp2_idx,fp2_w,fp1_idx,fp1_w}.npy   B = 1
+        (indices stored as int32 like the shards, so core/src/network/npy.rs reads them as they are;
+        the graph takes them as int64: widen before feeding)
     OUT/outputs/{score,base_offset,quat,width}.npy                               float32
     OUT/fixture.json   contract version, model file name and sha256, sample source, shapes,
                        tolerance
@@ -45,7 +47,8 @@ def write_fixture(model: Path, data_dir: str, sample: int, out: Path, require_n:
     (out / "inputs").mkdir(parents=True, exist_ok=True)
     (out / "outputs").mkdir(parents=True, exist_ok=True)
     for name, a in feeds.items():
-        np.save(out / "inputs" / f"{name}.npy", np.ascontiguousarray(a))
+        stored = a.astype(np.int32) if a.dtype == np.int64 else a
+        np.save(out / "inputs" / f"{name}.npy", np.ascontiguousarray(stored))
     for name, a in outputs.items():
         np.save(out / "outputs" / f"{name}.npy", np.ascontiguousarray(a.astype(np.float32)))
     shard, row = data.locations[sample]
@@ -57,7 +60,14 @@ def write_fixture(model: Path, data_dir: str, sample: int, out: Path, require_n:
         "tolerance_abs": TOLERANCE,
         "source": {"shards": data_dir, "shard": data.shards[shard].path.name, "row": int(row)},
         "data_meta": data.meta,
-        "inputs": {k: {"dtype": str(v.dtype), "shape": list(v.shape)} for k, v in feeds.items()},
+        "inputs": {
+            k: {
+                "graph_dtype": str(v.dtype),
+                "stored_dtype": "int32" if v.dtype == np.int64 else str(v.dtype),
+                "shape": list(v.shape),
+            }
+            for k, v in feeds.items()
+        },
         "outputs": {k: {"dtype": "float32", "shape": list(v.shape)} for k, v in outputs.items()},
     }
     (out / "fixture.json").write_text(json.dumps(info, indent=1) + "\n")

@@ -216,7 +216,8 @@ def test_train_resume_export_fixture():
 
         sess = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
         feeds = {k: np.load(tmp / "fx" / "inputs" / f"{k}.npy") for k in INPUT_NAMES}
-        assert feeds["sa1_idx"].dtype == np.int64 and feeds["xyz"].shape == (1, 128, 3)
+        assert feeds["sa1_idx"].dtype == np.int32 and feeds["xyz"].shape == (1, 128, 3)
+        feeds = {k: v.astype(np.int64) if v.dtype == np.int32 else v for k, v in feeds.items()}
         for name, got in zip(export.OUTPUT_NAMES, sess.run(export.OUTPUT_NAMES, feeds)):
             assert np.array_equal(got, np.load(tmp / "fx" / "outputs" / f"{name}.npy")), name
 
