@@ -43,8 +43,11 @@ def grasp_loss(
     labels: dict[str, torch.Tensor],
     pos_weight: float,
     lambda_width: float = 1.0,
+    trans_weight: float = 1.0,
 ) -> tuple[torch.Tensor, dict[str, float]]:
-    """Returns the total loss and its terms (floats, plus error stats for logging)."""
+    """Returns the total loss and its terms (floats, plus error stats for logging).
+    `trans_weight` multiplies the translation error (m) inside L_pose; 1 is the contract's
+    L_pose = ||b_hat - b|| + angle, where 1 cm weighs as much as 0.57 deg."""
     score_logit, base_offset, quat, width_logit = raw
     target = labels["score"]
     bce = F.binary_cross_entropy_with_logits(
@@ -62,7 +65,7 @@ def grasp_loss(
         trans = torch.sqrt(((base_hat[:, None, :] - base) ** 2).sum(-1) + 1e-12)  # [P, G]
         qh = quat_hat[:, None, :].expand_as(q)
         rot = torch.minimum(quat_angle(qh, q), quat_angle(qh, rz_pi(q)))
-        cost = trans + rot
+        cost = trans_weight * trans + rot
         valid = torch.arange(g)[None, :] < count[positive][:, None]
         cost = torch.where(valid, cost, torch.full_like(cost, float("inf")))
         best = cost.argmin(dim=1, keepdim=True)

@@ -52,6 +52,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--pos-weight-cap", type=float, default=10.0)
     p.add_argument("--lambda-width", type=float, default=1.0)
     p.add_argument(
+        "--trans-weight",
+        type=float,
+        default=1.0,
+        help="weight of the translation error (m) in L_pose; 1 = the contract (1 cm ~ 0.57 deg)",
+    )
+    p.add_argument(
         "--rot-aug-deg",
         type=float,
         default=0.0,
@@ -120,7 +126,9 @@ def evaluate(model, data: ShardSet, items: np.ndarray, args, pos_weight: float) 
         chunk = items[start : start + args.batch_size]
         inputs, labels = to_batch(data.rows(chunk), data.meta)
         raw = model.forward_raw(**inputs)
-        _, terms = grasp_loss(raw, inputs["xyz"], labels, pos_weight, args.lambda_width)
+        _, terms = grasp_loss(
+            raw, inputs["xyz"], labels, pos_weight, args.lambda_width, args.trans_weight
+        )
         # Unweighted BCE too: comparable across positive weights.
         terms["bce_plain"] = float(
             torch.nn.functional.binary_cross_entropy_with_logits(raw[0], labels["score"])
@@ -208,7 +216,12 @@ def main(argv: list[str] | None = None) -> int:
             for group in opt.param_groups:
                 group["lr"] = args.lr * lr_factor(step, args.warmup_steps, total_steps)
             loss, terms = grasp_loss(
-                model.forward_raw(**inputs), inputs["xyz"], labels, pos_weight, args.lambda_width
+                model.forward_raw(**inputs),
+                inputs["xyz"],
+                labels,
+                pos_weight,
+                args.lambda_width,
+                args.trans_weight,
             )
             if not torch.isfinite(loss):
                 raise SystemExit(f"non-finite loss at epoch {epoch} step {s}: {terms}")

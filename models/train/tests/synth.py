@@ -64,16 +64,58 @@ def make_sample(rng: np.random.Generator, n: int, r1: float, k1: int, r2: float,
     }
     sample["fp2_idx"], sample["fp2_w"] = three_nn(pts[:s1], pts[:s2])
     sample["fp1_idx"], sample["fp1_w"] = three_nn(pts, pts[:s1])
-    score = (pts[:, 0] > 0.02).astype(np.uint8)  # a learnable rule: the +x end is graspable
+    # Learnable labels: the +x end is graspable; the grasp approaches along -normal with its base
+    # 5 cm out along the normal, width grows with y. Label copies are randomly turned by Rz(pi)
+    # (the same grasp) and the padding slots hold noise that the loss must ignore.
+    score = (pts[:, 0] > 0.02).astype(np.uint8)
     count = np.where(score == 1, rng.integers(1, g + 1, size=n), 0).astype(np.uint8)
+    quat = np.repeat(approach_quats(-normals)[:, None, :], g, axis=1)
+    flip = rng.random((n, g)) < 0.5
+    w, x, y, z = np.moveaxis(quat, -1, 0)
+    quat = np.where(flip[..., None], np.stack([-z, y, -x, w], axis=-1), quat)
+    base = np.repeat((pts + 0.05 * normals)[:, None, :], g, axis=1)
+    width = np.repeat((0.04 + 0.4 * pts[:, 1])[:, None], g, axis=1)
+    pad = np.arange(g)[None, :] >= count[:, None]
+    base[pad] += rng.normal(scale=0.05, size=(int(pad.sum()), 3))
+    quat[pad] = random_quats(rng, (int(pad.sum()),))
     sample["label_score"] = score
     sample["label_count"] = count
-    sample["label_base"] = (pts[:, None, :] + rng.normal(scale=0.03, size=(n, g, 3))).astype(
-        np.float32
-    )
-    sample["label_quat"] = random_quats(rng, (n, g)).astype(np.float32)
-    sample["label_width"] = rng.uniform(0.01, 0.08, size=(n, g)).astype(np.float32)
+    sample["label_base"] = base.astype(np.float32)
+    sample["label_quat"] = quat.astype(np.float32)
+    sample["label_width"] = np.clip(width, 0.005, 0.08).astype(np.float32)
     return sample
+
+
+def approach_quats(z: np.ndarray) -> np.ndarray:
+    """(w, x, y, z) quaternions of frames whose z axis is `z` (unit rows) and whose x axis is
+    the component of world y orthogonal to it (world x where z is along y)."""
+    ref = np.where(np.abs(z[:, 1:2]) > 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
+    x = ref - z * (ref * z).sum(1, keepdims=True)
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    y = np.cross(z, x)
+    m = np.stack([x, y, z], axis=2)  # columns
+    return matrix_to_quat(m)
+
+
+def matrix_to_quat(m: np.ndarray) -> np.ndarray:
+    """Rotation matrices [n, 3, 3] to (w, x, y, z), numerically safe branch per row."""
+    out = np.empty((len(m), 4))
+    for i, r in enumerate(m):
+        t = np.trace(r)
+        if t > 0:
+            s = 2.0 * np.sqrt(1.0 + t)
+            q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
+        else:
+            a = int(np.argmax(np.diag(r)))
+            b, c = (a + 1) % 3, (a + 2) % 3
+            s = 2.0 * np.sqrt(1.0 + r[a, a] - r[b, b] - r[c, c])
+            q = [0.0] * 4
+            q[0] = (r[c, b] - r[b, c]) / s
+            q[1 + a] = 0.25 * s
+            q[1 + b] = (r[b, a] + r[a, b]) / s
+            q[1 + c] = (r[c, a] + r[a, c]) / s
+        out[i] = q
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
 DTYPES = {

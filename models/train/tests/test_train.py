@@ -222,6 +222,23 @@ def test_train_resume_export_fixture():
             assert np.array_equal(got, np.load(tmp / "fx" / "outputs" / f"{name}.npy")), name
 
 
+def test_training_learns_the_synthetic_rule():
+    """Score rule, base point, Rz(pi)-flipped orientations and width are all learnable: the
+    validation terms must fall well below their first-epoch values."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        root = _shards(tmp, shards=3, samples=8, n=128)
+        args = ["--data", str(root), "--out", str(tmp / "r"), "--width", "0.5", "--batch-size", "4",
+                "--epoch-samples", "40", "--epochs", "8", "--log-every", "0", "--warmup-steps", "5",
+                "--val-fraction", "0.25"]
+        assert train.main(args) == 0
+        epochs = [json.loads(line) for line in (tmp / "r" / "epochs.jsonl").read_text().splitlines()]
+        first, last = epochs[0]["val"], epochs[-1]["val"]
+        assert last["bce_plain"] < 0.6 * first["bce_plain"], (first, last)
+        assert last["rot_deg"] < 0.5 * first["rot_deg"], (first, last)
+        assert last["width_mae_m"] < 0.5 * first["width_mae_m"], (first, last)
+
+
 def main() -> int:
     tests = [(n, f) for n, f in sorted(globals().items()) if n.startswith("test_") and callable(f)]
     failed = 0
