@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,7 +56,7 @@ class Shard:
         return len(self.arrays["xyz"])
 
 
-def _scene_keys(path: Path, meta: dict, m: int, shard_no: int) -> tuple[np.ndarray, str]:
+def _scene_keys(path: Path, meta: dict, m: int) -> tuple[np.ndarray, str]:
     """Scene identity of each sample, so that validation holds out whole scenes. Preferred: a
     `scene_id.npy` [M] beside the arrays (the generator's scene seeds); else a per-sample list in
     meta.json; else the shard itself (the generator writes disjoint scene ranges per shard)."""
@@ -69,11 +70,13 @@ def _scene_keys(path: Path, meta: dict, m: int, shard_no: int) -> tuple[np.ndarr
         seeds = meta.get(key)
         if isinstance(seeds, list) and len(seeds) == m:
             return np.asarray(seeds, dtype=np.int64), f"meta.json:{key}"
-    # Negative keys cannot collide with real (non-negative) scene seeds.
-    return np.full(m, -1 - shard_no, dtype=np.int64), "shard"
+    # Keyed by the directory name (stable whatever else is skipped); negative keys cannot collide
+    # with real (non-negative) scene seeds.
+    key = -1 - (zlib.crc32(path.name.encode()) & 0x7FFFFFFF)
+    return np.full(m, key, dtype=np.int64), "shard"
 
 
-def load_shard(path: Path, shard_no: int) -> Shard:
+def load_shard(path: Path) -> Shard:
     meta = json.loads((path / "meta.json").read_text())
     version = meta.get("contract_version")
     if version != CONTRACT_VERSION:
@@ -92,19 +95,38 @@ def load_shard(path: Path, shard_no: int) -> Shard:
         elif a.shape[0] != m:
             raise ShardError(f"{path / name}.npy: {a.shape[0]} samples, xyz.npy has {m}")
         arrays[name] = a
-    scene, source = _scene_keys(path, meta, m, shard_no)
+    scene, source = _scene_keys(path, meta, m)
     return Shard(path, meta, arrays, scene, source)
 
 
 class ShardSet:
     """All `shard_*` directories under `root`, with one shared geometry (N, S1, S2, r, K, G)."""
 
-    def __init__(self, root: str | Path):
+    def __init__(self, root: str | Path, only: list[str] | None = None):
+        """`only`: shard directory names to use (a resumed run keeps its original shards, so its
+        scene split cannot change while the generator adds shards). Shards still being written
+        (missing or truncated files) are skipped and listed in `self.skipped`; contract
+        violations raise."""
         root = Path(root)
         dirs = sorted(p for p in root.glob("shard_*") if (p / "meta.json").exists())
-        if not dirs:
-            raise ShardError(f"no shard_*/meta.json under {root}")
-        self.shards = [load_shard(p, i) for i, p in enumerate(dirs)]
+        if only is not None:
+            missing = sorted(set(only) - {p.name for p in dirs})
+            if missing:
+                raise ShardError(f"{root}: shards {missing} are gone")
+            dirs = [p for p in dirs if p.name in set(only)]
+        self.shards = []
+        self.skipped = []
+        for p in dirs:
+            try:
+                self.shards.append(load_shard(p))
+            except (OSError, EOFError, json.JSONDecodeError) as e:
+                self.skipped.append(f"{p.name}: {type(e).__name__}: {e}")
+            except ValueError as e:
+                if isinstance(e, ShardError):
+                    raise
+                self.skipped.append(f"{p.name}: {type(e).__name__}: {e}")
+        if not self.shards:
+            raise ShardError(f"no complete shard_*/ under {root} (skipped: {self.skipped})")
         first = self.shards[0].meta
         for s in self.shards[1:]:
             for key in GEOMETRY_KEYS:

@@ -147,7 +147,12 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = Log(out / "train.log")
-    data = ShardSet(args.data)
+    only = None
+    if args.resume:
+        only = [Path(p).name for p in json.loads((out / "config.json").read_text())["shards"]]
+    data = ShardSet(args.data, only=only)
+    for skipped in data.skipped:
+        log(f"skipped incomplete shard {skipped}")
     meta = data.meta
     train_items, val_items = data.split(args.val_fraction, args.seed)
     if args.val_samples:

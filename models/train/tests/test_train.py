@@ -170,6 +170,16 @@ def test_validation_split_holds_out_whole_scenes():
         assert data.scene_source == ["shard"] and len(va) == 4
 
 
+def test_incomplete_shards_are_skipped_and_resume_keeps_its_shards():
+    with tempfile.TemporaryDirectory() as tmp:
+        root = _shards(Path(tmp), shards=3, samples=2, n=64)
+        (root / "shard_00002" / "label_width.npy").unlink()  # still being written
+        data = dataset.ShardSet(root)
+        assert len(data.shards) == 2 and data.skipped and "shard_00002" in data.skipped[0]
+        data = dataset.ShardSet(root, only=["shard_00001"])
+        assert [s.path.name for s in data.shards] == ["shard_00001"]
+
+
 def test_shard_contract_violations_are_refused():
     with tempfile.TemporaryDirectory() as tmp:
         root = _shards(Path(tmp), shards=1, samples=2, n=64)
