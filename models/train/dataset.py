@@ -66,14 +66,30 @@ def _scene_keys(path: Path, meta: dict, m: int) -> tuple[np.ndarray, str]:
         if len(ids) != m:
             raise ShardError(f"{f}: {len(ids)} scene ids for {m} samples")
         return ids, "scene_id.npy"
-    for key in ("scene_seeds", "sample_scene_seeds", "scene_ids"):
+    for key in ("origins", "samples", "scene_seeds", "scene_ids"):
         seeds = meta.get(key)
         if isinstance(seeds, list) and len(seeds) == m:
-            return np.asarray(seeds, dtype=np.int64), f"meta.json:{key}"
+            try:
+                return np.array([_seed_of(x) for x in seeds], dtype=np.int64), f"meta.json:{key}"
+            except (KeyError, TypeError, ValueError, IndexError):
+                pass
     # Keyed by the directory name (stable whatever else is skipped); negative keys cannot collide
     # with real (non-negative) scene seeds.
     key = -1 - (zlib.crc32(path.name.encode()) & 0x7FFFFFFF)
     return np.full(m, key, dtype=np.int64), "shard"
+
+
+def _seed_of(origin) -> int:
+    """The scene seed of one per-sample origin entry: a seed, [seed, view], or
+    {"scene_seed" | "seed": seed, ...}. Several views of one scene share the seed."""
+    if isinstance(origin, dict):
+        origin = origin["scene_seed"] if "scene_seed" in origin else origin["seed"]
+    elif isinstance(origin, list):
+        origin = origin[0]
+    if isinstance(origin, bool) or not isinstance(origin, int) or origin < 0:
+        raise ValueError(f"not a scene seed: {origin!r}")
+    # u64 seeds: fold into the non-negative int64 range (the split only needs equality).
+    return origin & 0x7FFFFFFFFFFFFFFF
 
 
 def load_shard(path: Path) -> Shard:

@@ -162,9 +162,21 @@ def test_validation_split_holds_out_whole_scenes():
         tr, va = data.split(0.25, seed=0)
         assert len(tr) + len(va) == len(data) and len(va) > 0
         assert not set(data.scene[tr]) & set(data.scene[va])
-        # Without scene ids, whole shards are the unit.
+        # Scene seeds per sample in meta.json (several views of one scene share a seed).
         for s in Path(tmp, "shards").glob("shard_*/scene_id.npy"):
+            meta = json.loads((s.parent / "meta.json").read_text())
+            meta["origins"] = [[int(i), v % 2] for v, i in enumerate(np.load(s))]
+            (s.parent / "meta.json").write_text(json.dumps(meta))
             s.unlink()
+        data = dataset.ShardSet(Path(tmp, "shards"))
+        assert data.scene_source == ["meta.json:origins"] and len(np.unique(data.scene)) == 6
+        tr, va = data.split(0.25, seed=0)
+        assert not set(data.scene[tr]) & set(data.scene[va])
+        # Without scene ids, whole shards are the unit.
+        for s in Path(tmp, "shards").glob("shard_*/meta.json"):
+            meta = json.loads(s.read_text())
+            del meta["origins"]
+            s.write_text(json.dumps(meta))
         data = dataset.ShardSet(Path(tmp, "shards"))
         tr, va = data.split(0.25, seed=0)
         assert data.scene_source == ["shard"] and len(va) == 4
