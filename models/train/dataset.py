@@ -16,7 +16,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
-CONTRACT_VERSION = 1
+CONTRACT_VERSION = 2
+# Versions whose shards this reader understands: 2 only added rules (seeds, padding, tie order,
+# label choice) to 1, the tensors are the same.
+READABLE_VERSIONS = (1, 2)
 
 # name -> (dtype, shape after M in terms of the meta's sizes)
 SHARD_FILES = {
@@ -92,11 +95,24 @@ def _seed_of(origin) -> int:
     return origin & 0x7FFFFFFFFFFFFFFF
 
 
+def canonical_meta(meta: dict) -> dict:
+    """meta.json with the geometry keys spelled as in the contract (N, S1, S2, K1, K2, G); the
+    generator writes them lower-case."""
+    out = dict(meta)
+    for key in ("N", "S1", "S2", "K1", "K2", "G"):
+        if key not in out and key.lower() in out:
+            out[key] = out[key.lower()]
+    return out
+
+
 def load_shard(path: Path) -> Shard:
-    meta = json.loads((path / "meta.json").read_text())
+    meta = canonical_meta(json.loads((path / "meta.json").read_text()))
     version = meta.get("contract_version")
-    if version != CONTRACT_VERSION:
-        raise ShardError(f"{path}: contract version {version}, trainer expects {CONTRACT_VERSION}")
+    if version not in READABLE_VERSIONS:
+        raise ShardError(f"{path}: contract version {version}, trainer reads {READABLE_VERSIONS}")
+    missing = [k for k in GEOMETRY_KEYS if k not in meta]
+    if missing:
+        raise ShardError(f"{path}/meta.json lacks {missing}")
     arrays = {}
     m = None
     for name, (dtype, dims) in SHARD_FILES.items():

@@ -26,7 +26,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-CONTRACT_VERSION = 1
+CONTRACT_VERSION = 2
 # Default gripper max opening (SPEC "Conventions"): the width head is sigmoid x this.
 MAX_WIDTH = 0.085
 # Output scale of base_offset (m): the base point is 0.035 m behind the TCP, which sits between

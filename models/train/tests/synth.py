@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-CONTRACT_VERSION = 1
+CONTRACT_VERSION = 2
 
 
 def fps_order(points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -160,16 +160,17 @@ def write_shards(
             # Two samples per scene, scenes numbered across shards.
             ids = np.arange(s * samples, (s + 1) * samples) // 2
             np.save(d / "scene_id.npy", ids.astype(np.uint64))
+        # Keys spelled as the Rust generator writes them (lower case).
         meta = {
             "contract_version": CONTRACT_VERSION,
-            "N": n,
-            "S1": n // 2,
-            "S2": n // 8,
+            "n": n,
+            "s1": n // 2,
+            "s2": n // 8,
             "r1": r1,
-            "K1": k1,
+            "k1": k1,
             "r2": r2,
-            "K2": k2,
-            "G": g,
+            "k2": k2,
+            "g": g,
             "contact_radius": 0.005,
             "synthetic": True,
         }

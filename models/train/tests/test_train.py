@@ -230,7 +230,7 @@ def test_train_resume_export_fixture():
         import onnx
 
         props = {p.key: p.value for p in onnx.load(str(onnx_path)).metadata_props}
-        assert props["contract_version"] == "1" and props["K1"] == "16" and props["width"] == "0.5"
+        assert props["contract_version"] == "2" and props["K1"] == "16" and props["width"] == "0.5"
         # Fixture: small, and its stored outputs are what onnxruntime gives for its inputs.
         info = make_fixture.write_fixture(onnx_path, str(root), 1, tmp / "fx", require_n=None)
         assert info["bytes"] < make_fixture.MAX_BYTES
