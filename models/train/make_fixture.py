@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import onnx
 import onnxruntime as ort
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -52,10 +53,12 @@ def write_fixture(model: Path, data_dir: str, sample: int, out: Path, require_n:
     for name, a in outputs.items():
         np.save(out / "outputs" / f"{name}.npy", np.ascontiguousarray(a.astype(np.float32)))
     shard, row = data.locations[sample]
+    props = {p.key: p.value for p in onnx.load(str(model)).metadata_props}
     info = {
         "contract_version": CONTRACT_VERSION,
         "model_file": model.name,
         "model_sha256": hashlib.sha256(model.read_bytes()).hexdigest(),
+        "model_metadata": {k: props[k] for k in ("name", "width", "params", "epoch", "K1", "K2") if k in props},
         "reference": f"onnxruntime {ort.__version__}, CPUExecutionProvider",
         "tolerance_abs": TOLERANCE,
         "source": {"shards": data_dir, "shard": data.shards[shard].path.name, "row": int(row)},
