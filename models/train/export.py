@@ -108,7 +108,12 @@ def max_difference(session: ort.InferenceSession, model: GraspNet, inputs: dict[
     return max(float(np.abs(e.numpy() - o).max()) for e, o in zip(expected, got))
 
 
-def check(path: Path, model: GraspNet, batches: list[tuple[str, dict[str, torch.Tensor]]]) -> dict[str, float]:
+def check(
+    path: Path,
+    model: GraspNet,
+    batches: list[tuple[str, dict[str, torch.Tensor]]],
+    tolerance: float = TOLERANCE,
+) -> dict[str, float]:
     session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     names_in = [i.name for i in session.get_inputs()]
     names_out = [o.name for o in session.get_outputs()]
@@ -117,8 +122,8 @@ def check(path: Path, model: GraspNet, batches: list[tuple[str, dict[str, torch.
     diffs = {}
     for label, inputs in batches:
         diffs[label] = max_difference(session, model, inputs)
-        if not diffs[label] <= TOLERANCE:
-            raise SystemExit(f"onnxruntime vs torch on {label}: max |diff| {diffs[label]:.3g} > {TOLERANCE}")
+        if not diffs[label] <= tolerance:
+            raise SystemExit(f"onnxruntime vs torch on {label}: max |diff| {diffs[label]:.3g} > {tolerance}")
     return diffs
 
 
@@ -136,6 +141,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="the .onnx file to write")
     p.add_argument("--data", help="shard directory for the real-batch check")
     p.add_argument("--name", default="graspd-contact-graspnet")
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=TOLERANCE,
+        help="max |onnxruntime - torch| allowed on every output (float32 accumulation order "
+        "differs; measured ~6e-6 on quat for a trained width-1.0 model)",
+    )
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     model, ckpt = load_checkpoint(Path(args.checkpoint))
@@ -163,11 +175,11 @@ def main(argv: list[str] | None = None) -> int:
     ]
     if args.data:
         batches.append(("data batch B=4", data_batch(args.data, 4)))
-    diffs = check(out, model, batches)
+    diffs = check(out, model, batches, args.tolerance)
     size = out.stat().st_size
     print(f"exported {out} ({size} bytes, {metadata['params']} params, opset 17)")
     for label, d in diffs.items():
-        print(f"  onnxruntime vs torch, {label}: max |diff| {d:.3g} (<= {TOLERANCE})")
+        print(f"  onnxruntime vs torch, {label}: max |diff| {d:.3g} (<= {args.tolerance})")
     return 0
 
 
