@@ -1,10 +1,12 @@
 //! Registration accuracy and speed on synthetic partial views (registration issue, item 5):
 //! each functional object model (door lever, drawer pull, kettle at nominal size) at a random
 //! pose on the table, rendered by the benchmark's camera at each SPEC noise level, with 0/25/50%
-//! of its visible surface removed, preprocessed like `/plan` (3 mm voxels, RANSAC table removal,
-//! kNN normals), then PPF + ICP. Prints a Markdown table and, with `--export DIR`, writes every
-//! case (scene and model clouds with normals, true pose) for `tools/registration_reference/`,
-//! which runs OpenCV's `ppf_match_3d` and Open3D's ICP on the very same inputs.
+//! of its visible surface removed, prepared by `registration::prepare_scene` (3 mm voxels, RANSAC
+//! table removal with a depth-scaled margin, speckle components, kNN normals), then PPF + ICP.
+//! Prints a Markdown table and, with `--export DIR`, writes every case (scene and model clouds
+//! with normals, true pose, our pose and stage times, the table normal) for
+//! `tools/registration_reference/`, which runs OpenCV's `ppf_match_3d` and Open3D's ICP on the
+//! very same inputs.
 //!
 //! `cargo run -p grasp-core --release --example registration_benchmark -- --trials 10 [--export DIR]`
 //!
@@ -16,13 +18,17 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use grasp_core::cloud::PointCloud;
 use grasp_core::cloud::index::PointIndex;
-use grasp_core::cloud::plane::{RansacConfig, fit_table_plane, split_by_plane};
-use grasp_core::cloud::{PointCloud, normals, voxel};
 use grasp_core::math::{Point, Pose, Real, Rotation, UnitVector, Vector, pose_to_row_major};
-use grasp_core::registration::{PpfConfig, PpfModel, RegistrationConfig, Upright, register};
+use grasp_core::registration::{
+    PpfConfig, PpfModel, PreparedScene, RegistrationConfig, ScenePrepConfig, Upright,
+    prepare_scene, register,
+};
 use grasp_core::rng::SplitMix64;
 use grasp_core::scene::generate::{TABLE_HALF_EXTENTS, look_at};
+use grasp_core::scene::render::LabeledCloud;
+use grasp_core::scene::shape::TABLE_LABEL;
 use grasp_core::scene::surface::{sample_surface, thin};
 use grasp_core::scene::{
     Camera, FunctionalKind, FunctionalObject, NoiseLevel, Scene, SceneFrame, Table, render,
@@ -30,7 +36,6 @@ use grasp_core::scene::{
 
 /// Model cloud spacing (m): about the 3 mm voxel of the scene side.
 const MODEL_SPACING: Real = 0.003;
-const VOXEL: Real = 0.003;
 const SUCCESS_ROTATION_DEG: Real = 2.0;
 /// Tilt allowed by the upright prior: a RANSAC table normal is good to a degree or two.
 const UPRIGHT_TILT_DEG: Real = 10.0;
@@ -106,41 +111,51 @@ fn view_scene(object: &FunctionalObject, rng: &mut SplitMix64) -> (Scene, Pose) 
     (scene, pose)
 }
 
-/// The view's cloud preprocessed like `/plan`: voxels, RANSAC table removal, normals; then the
-/// occlusion cut. `None` when too little is left.
+/// The occlusion cut on the rendered view (object pixels only, the table stays), then the
+/// registration's own scene preparation (`prepare_scene`: voxels, RANSAC table, speckle
+/// components, normals). `None` when nothing is left.
 fn scene_cloud(
-    points: Vec<Point>,
+    view: LabeledCloud,
     occlusion: Real,
     rng: &mut SplitMix64,
-) -> Option<(PointCloud, UnitVector)> {
-    let viewpoint = Point::origin();
-    let dense = voxel::voxel_downsample(&PointCloud::new(points).ok()?, VOXEL).ok()?;
-    let ransac = RansacConfig::default();
-    let plane = fit_table_plane(dense.points(), &ransac, &viewpoint, rng)
-        .ok()??
-        .plane;
-    let above = split_by_plane(&dense, &plane, ransac.distance_threshold)
-        .ok()?
-        .above?;
-    let mut kept: Vec<Point> = above.points().to_vec();
+) -> Option<(PreparedScene, PointCloud, UnitVector)> {
+    let LabeledCloud { mut points, labels } = view;
     if occlusion > 0.0 {
-        let centroid = kept.iter().fold(Vector::zeros(), |s, p| s + p.coords) / kept.len() as Real;
+        let on_object = |l: &Option<u32>| l.is_some_and(|l| l != TABLE_LABEL);
+        let object: Vec<Point> = points
+            .iter()
+            .zip(&labels)
+            .filter(|(_, l)| on_object(l))
+            .map(|(p, _)| *p)
+            .collect();
+        if object.is_empty() {
+            return None;
+        }
+        let centroid =
+            object.iter().fold(Vector::zeros(), |s, p| s + p.coords) / object.len() as Real;
         let dir = rng.unit_vector();
-        let mut order: Vec<Real> = kept
+        let mut order: Vec<Real> = object
             .iter()
             .map(|p| (p.coords - centroid).dot(&dir))
             .collect();
         order.sort_by(Real::total_cmp);
         let cut = order[((1.0 - occlusion) * (order.len() - 1) as Real) as usize];
-        kept.retain(|p| (p.coords - centroid).dot(&dir) <= cut);
+        points = points
+            .into_iter()
+            .zip(&labels)
+            .filter(|(p, l)| !on_object(l) || (p.coords - centroid).dot(&dir) <= cut)
+            .map(|(p, _)| p)
+            .collect();
     }
-    if kept.len() < 50 {
-        return None;
-    }
-    let index = PointIndex::new(&kept)?;
-    let n = normals::estimate_normals_with_index(&index, &kept, &kept, 16, &viewpoint).ok()?;
-    let cloud = PointCloud::new(kept).ok()?.with_normals(n).ok()?;
-    Some((cloud, plane.normal))
+    let prepared = prepare_scene(
+        &PointCloud::new(points).ok()?,
+        &ScenePrepConfig::default(),
+        rng,
+    )
+    .ok()?;
+    let cloud = prepared.cloud.clone()?;
+    let up = prepared.table?.normal;
+    Some((prepared, cloud, up))
 }
 
 #[derive(Default)]
@@ -149,6 +164,7 @@ struct Tally {
     successes: usize,
     rotation_deg: Vec<Real>,
     translation_mm: Vec<Real>,
+    prep_ms: Real,
     ppf_ms: Real,
     icp_ms: Real,
 }
@@ -205,8 +221,9 @@ fn main() {
                 for trial in 0..args.trials {
                     let (scene, object_pose) = view_scene(&object, &mut rng);
                     let frame = render(&scene, level, rng.next_u64()).unwrap();
-                    let points = frame.back_project().points;
-                    let Some((cloud, table_up)) = scene_cloud(points, occlusion, &mut rng) else {
+                    let Some((prepared, cloud, table_up)) =
+                        scene_cloud(frame.back_project(), occlusion, &mut rng)
+                    else {
                         tally.trials += 1;
                         continue;
                     };
@@ -231,8 +248,17 @@ fn main() {
                                 .collect();
                             d.iter().filter(|&&d| d < 0.003).count() as Real / d.len() as Real
                         };
+                        let true_up = (scene.camera.pose.inverse() * Vector::z()).normalize();
                         eprintln!(
-                            "truth fit {:.3} estimate fit {:.3} (reported {:.3}) axis {:?}",
+                            "{} {} {occlusion}: voxels {} table {} speckle {} kept {}, table tilt {:.1}°; \
+                             truth fit {:.3} estimate fit {:.3} (reported {:.3}) axis {:?}",
+                            kind.as_str(),
+                            level.as_str(),
+                            prepared.after_voxel,
+                            prepared.table_points,
+                            prepared.speckle_points,
+                            cloud.len(),
+                            table_up.angle(&true_up).to_degrees(),
                             fit(&truth),
                             fit(&result.pose),
                             result.fitness,
@@ -246,6 +272,7 @@ fn main() {
                         (rot <= SUCCESS_ROTATION_DEG && trans <= SUCCESS_TRANSLATION_M) as usize;
                     tally.rotation_deg.push(rot);
                     tally.translation_mm.push(trans * 1e3);
+                    tally.prep_ms += prepared.timings.iter().map(|(_, ms)| ms).sum::<Real>();
                     tally.ppf_ms += result.timings.get("registration_ppf").unwrap_or(0.0);
                     tally.icp_ms += result.timings.get("registration_icp").unwrap_or(0.0);
                     if let Some(dir) = &args.export {
@@ -256,14 +283,27 @@ fn main() {
                             (occlusion * 100.0) as u32
                         );
                         write_cloud(&dir.join(format!("{name}_scene.txt")), &cloud);
-                        let pose = pose_to_row_major(&truth).map(|v| v.to_string()).join(" ");
-                        std::fs::write(dir.join(format!("{name}_truth.txt")), pose + "\n").unwrap();
+                        let row = |p: &Pose| pose_to_row_major(p).map(|v| v.to_string()).join(" ");
+                        std::fs::write(dir.join(format!("{name}_truth.txt")), row(&truth) + "\n")
+                            .unwrap();
+                        // Our estimate and stage times (ms), and the support-plane normal the
+                        // upright prior used, so the reference script scores every method alike.
+                        let ours = format!(
+                            "{}\n{} {}\n{} {} {}\n",
+                            row(&result.pose),
+                            result.timings.get("registration_ppf").unwrap_or(0.0),
+                            result.timings.get("registration_icp").unwrap_or(0.0),
+                            table_up.x,
+                            table_up.y,
+                            table_up.z
+                        );
+                        std::fs::write(dir.join(format!("{name}_ours.txt")), ours).unwrap();
                     }
                 }
                 let n = tally.trials.max(1) as Real;
                 writeln!(
                     rows,
-                    "| {} | {} | {:.0}% | {}/{} | {:.2} | {:.2} | {:.1} | {:.1} | {:.0} |",
+                    "| {} | {} | {:.0}% | {}/{} | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} | {:.0} |",
                     kind.as_str(),
                     level.as_str(),
                     occlusion * 100.0,
@@ -271,6 +311,7 @@ fn main() {
                     tally.trials,
                     median(&mut tally.rotation_deg.clone()),
                     median(&mut tally.translation_mm.clone()),
+                    tally.prep_ms / n,
                     tally.ppf_ms / n,
                     tally.icp_ms / n,
                     build_ms,
@@ -280,25 +321,27 @@ fn main() {
                 total.successes += tally.successes;
                 total.rotation_deg.extend(tally.rotation_deg);
                 total.translation_mm.extend(tally.translation_mm);
+                total.prep_ms += tally.prep_ms;
                 total.ppf_ms += tally.ppf_ms;
                 total.icp_ms += tally.icp_ms;
             }
         }
     }
     println!(
-        "| object | noise | occlusion | success (≤{SUCCESS_ROTATION_DEG}°, ≤{} mm) | median rot (°) | median trans (mm) | PPF (ms) | ICP (ms) | model build (ms) |",
+        "| object | noise | occlusion | success (≤{SUCCESS_ROTATION_DEG}°, ≤{} mm) | median rot (°) | median trans (mm) | scene prep (ms) | PPF (ms) | ICP (ms) | model build (ms) |",
         SUCCESS_TRANSLATION_M * 1e3
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     print!("{rows}");
     let n = total.trials.max(1) as Real;
     println!(
-        "| **all** | | | {}/{} ({:.1}%) | {:.2} | {:.2} | {:.1} | {:.1} | |",
+        "| **all** | | | {}/{} ({:.1}%) | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} | |",
         total.successes,
         total.trials,
         100.0 * total.successes as Real / n,
         median(&mut total.rotation_deg),
         median(&mut total.translation_mm),
+        total.prep_ms / n,
         total.ppf_ms / n,
         total.icp_ms / n,
     );

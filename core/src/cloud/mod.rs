@@ -1,5 +1,6 @@
 //! Point clouds: the domain type, the wire-format readers and the preprocessing stages.
 
+pub mod components;
 pub mod crop;
 pub mod fps;
 pub mod index;

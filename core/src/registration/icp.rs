@@ -36,6 +36,14 @@ pub struct IcpConfig {
     /// which a partial view otherwise matches when the gate is wider than the object's
     /// thickness. Needs model and scene normals. Off in the paper's plain ICP.
     pub normal_gate: Option<Real>,
+    /// The camera position in the scene frame. When set, model points whose posed normal faces
+    /// away from it are left out of the pairing and of the fitness (back-face culling, as in
+    /// visibility-aware ICP for single views): a partial view shows only the camera-facing half of
+    /// the object, and within the gate of a thin part (the 16 mm lever bar) the hidden back
+    /// side otherwise pairs with the front surface and drags the pose towards the camera (on the
+    /// registration benchmark's normal-noise door lever views: 7–8 mm of translation error at
+    /// ~1° of rotation error). Needs model normals.
+    pub viewpoint: Option<Point>,
 }
 
 impl Default for IcpConfig {
@@ -48,6 +56,7 @@ impl Default for IcpConfig {
             max_correspondence_distance: 0.01,
             method: IcpMethod::PointToPoint,
             normal_gate: None,
+            viewpoint: None,
         }
     }
 }
@@ -76,7 +85,8 @@ impl IcpConfig {
 pub struct IcpResult {
     /// Maps model coordinates into the scene.
     pub pose: Pose,
-    /// Fraction of model points with a scene point within the maximum correspondence distance.
+    /// Fraction of model points with a scene point within the maximum correspondence distance;
+    /// with a viewpoint, of the model points facing it.
     pub fitness: Real,
     /// Root mean square distance of those correspondences (m); 0 when there are none.
     pub rmse: Real,
@@ -111,31 +121,54 @@ struct Correspondences {
     scene: Vec<usize>,
     /// Mean squared distance.
     mse: Real,
+    /// Model points considered (all, or those facing the viewpoint).
+    considered: usize,
 }
 
-/// Normals used by the normal gate: (cosine, model normals, scene normals).
-type NormalGate<'a> = Option<(Real, &'a [Vector], &'a [Vector])>;
+/// Which model points take part: the gates of [`IcpConfig`] with their normals resolved.
+#[derive(Clone, Copy)]
+struct Gates<'a> {
+    max_d2: Real,
+    /// (cosine, scene normals): see [`IcpConfig::normal_gate`].
+    normal: Option<(Real, &'a [Vector])>,
+    viewpoint: Option<Point>,
+    /// Model normals, present whenever one of the two gates above is set.
+    model_normals: Option<&'a [Vector]>,
+}
 
 fn correspond(
     source: &[Point],
     target: &IcpTarget<'_>,
     pose: &Pose,
-    max_d2: Real,
-    gate: NormalGate<'_>,
+    gates: &Gates<'_>,
 ) -> Correspondences {
     let mut c = Correspondences {
         model: Vec::with_capacity(source.len()),
         scene: Vec::with_capacity(source.len()),
         mse: 0.0,
+        considered: 0,
     };
     let mut sum = 0.0;
     for (k, p) in source.iter().enumerate() {
         let q = pose * p;
+        let n = gates.model_normals.map(|n| pose * n[k]);
+        // Culled before the k-d tree query: about half of a closed model, and the query is
+        // the cost of the whole loop.
+        if let (Some(eye), Some(n)) = (gates.viewpoint, n)
+            && n.dot(&(q - eye)) >= 0.0
+        {
+            continue;
+        }
+        c.considered += 1;
         let nn = target.index.nearest_one(&q);
-        let compatible = gate.is_none_or(|(cos, model_n, scene_n)| {
-            (pose * model_n[k]).dot(&scene_n[nn.index]) >= cos
-        });
-        if nn.distance_squared <= max_d2 && compatible {
+        if nn.distance_squared > gates.max_d2 {
+            continue;
+        }
+        let compatible = match (gates.normal, n) {
+            (Some((cos, scene_n)), Some(n)) => n.dot(&scene_n[nn.index]) >= cos,
+            _ => true,
+        };
+        if compatible {
             c.model.push(q);
             c.scene.push(nn.index);
             sum += nn.distance_squared;
@@ -170,27 +203,38 @@ pub fn icp(
                 Error::invalid("cloud", "point-to-plane ICP needs scene normals")
             })?),
         };
-    let gate = match config.normal_gate {
+    let model_normals = source_normals.filter(|n| n.len() == source.len());
+    let normal = match config.normal_gate {
         None => None,
-        Some(cos) => {
-            let model_n = source_normals.filter(|n| n.len() == source.len());
-            match (model_n, target.normals) {
-                (Some(m), Some(s)) => Some((cos, m, s)),
-                _ => {
-                    return Err(Error::invalid(
-                        "icp.normal_gate",
-                        "needs one normal per model point and scene normals",
-                    ));
-                }
+        Some(cos) => match (model_normals, target.normals) {
+            (Some(_), Some(s)) => Some((cos, s)),
+            _ => {
+                return Err(Error::invalid(
+                    "icp.normal_gate",
+                    "needs one normal per model point and scene normals",
+                ));
             }
-        }
+        },
     };
-    let max_d2 = config.max_correspondence_distance.powi(2);
+    if config.viewpoint.is_some() && model_normals.is_none() {
+        return Err(Error::invalid(
+            "icp.viewpoint",
+            "visibility culling needs one normal per model point",
+        ));
+    }
+    let gates = Gates {
+        max_d2: config.max_correspondence_distance.powi(2),
+        normal,
+        viewpoint: config.viewpoint,
+        model_normals: (normal.is_some() || config.viewpoint.is_some())
+            .then_some(model_normals)
+            .flatten(),
+    };
     let mut pose = *init;
     let mut previous = Real::INFINITY;
     let mut iterations = 0;
     let mut converged = false;
-    let mut current = correspond(source, target, &pose, max_d2, gate);
+    let mut current = correspond(source, target, &pose, &gates);
     for _ in 0..config.max_iterations {
         if current.model.len() < 3 {
             break;
@@ -212,11 +256,11 @@ pub fn icp(
         pose = step * pose;
         iterations += 1;
         previous = current.mse;
-        current = correspond(source, target, &pose, max_d2, gate);
+        current = correspond(source, target, &pose, &gates);
     }
     Ok(IcpResult {
         pose,
-        fitness: current.model.len() as Real / source.len() as Real,
+        fitness: current.model.len() as Real / current.considered.max(1) as Real,
         rmse: current.mse.sqrt(),
         iterations,
         converged,

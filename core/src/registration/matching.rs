@@ -179,7 +179,12 @@ pub fn match_scene(
 ) -> Result<Vec<PoseHypothesis>> {
     config.validate()?;
     let sampled = sample_scene(model, scene)?;
-    let candidates = vote(model, &sampled, config, rng);
+    let mut candidates = vote(model, &sampled, config, true, rng);
+    if candidates.is_empty() {
+        // Every scene pair fell into an over-full bin (a view of nothing but one face of a
+        // door leaf, say): vote through them rather than return nothing. Slow, but only here.
+        candidates = vote(model, &sampled, config, false, rng);
+    }
     Ok(cluster_poses(model, &sampled, candidates, config))
 }
 
@@ -188,6 +193,7 @@ fn vote(
     model: &PpfModel,
     scene: &SampledScene,
     config: &PpfMatchConfig,
+    capped: bool,
     rng: &mut SplitMix64,
 ) -> Vec<Candidate> {
     let bins = model.angle_bins as usize;
@@ -218,7 +224,7 @@ fn vote(
                 (pair_angle(&frame, &scene.points[i]) + 3.0 * std::f64::consts::PI) * inverse_step;
             model.quantizer.keys(&f, config.spread_votes, &mut keys);
             for &key in &keys {
-                for entry in model.lookup(key) {
+                for entry in model.lookup(key, capped) {
                     let mut bin = (shifted - entry.alpha as Real * inverse_step) as usize;
                     while bin >= bins {
                         bin -= bins;

@@ -205,11 +205,11 @@ impl PpfModel {
         })
     }
 
-    /// The model pairs stored under `key`; empty when none, or when the bin is one of the
-    /// over-full ones skipped in voting.
-    pub(crate) fn lookup(&self, key: u64) -> &[Entry] {
+    /// The model pairs stored under `key`; empty when none, or (when `capped`) when the bin is
+    /// one of the over-full ones skipped in voting.
+    pub(crate) fn lookup(&self, key: u64, capped: bool) -> &[Entry] {
         match self.table.get(&key) {
-            Some(&(start, len)) if len <= self.max_bin_len => {
+            Some(&(start, len)) if !capped || len <= self.max_bin_len => {
                 &self.entries[start as usize..(start + len) as usize]
             }
             _ => &[],
@@ -278,7 +278,7 @@ mod tests {
         for (r, i) in [(0, 1), (3, n - 1), (n / 2, 7)] {
             let f = Feature::new(&p[r], &nn[r], &p[i], &nn[i]).unwrap();
             let alpha = pair_angle(&model.frames[r], &p[i]) as f32;
-            let found = model.lookup(Quantizer::key(q.bins(&f)));
+            let found = model.lookup(Quantizer::key(q.bins(&f)), true);
             assert!(found.contains(&Entry {
                 reference: r as u32,
                 alpha

@@ -28,9 +28,15 @@ pub struct RegistrationConfig {
     /// to the sampling distance: 2 steps cover the error of a PPF pose (half an angle bin, i.e.
     /// 6°, at the model's radius is about one step).
     pub coarse_gate: Real,
-    /// ... of the second pass (on the full model), which also defines the reported fitness:
-    /// 0.6 steps, the same tolerance as the ε of eq. 2.9.
+    /// ... of the second pass (on the sampled model), which ranks the refined hypotheses: 0.6
+    /// steps, the same tolerance as the ε of eq. 2.9.
     pub fine_gate: Real,
+    /// ... of the last pass (on the dense model, m), which also defines the reported fitness
+    /// and RMSE. Absolute, not relative to the model: the sampling step of a 0.57 m door
+    /// leaf is 28 mm, and a gate of 0.6 steps (17 mm) lets the leaf's plane slide under an
+    /// occluded view. The default is about 3σ of the sensor noise at the reference depth (SPEC
+    /// low light: σ = 3 mm). The gate used is the smaller of this and `fine_gate` steps.
+    pub dense_gate: Real,
     /// Normal compatibility of ICP pairs (see [`IcpConfig::normal_gate`]). Off by default: on
     /// the lever views it lowered the 2° / 5 mm rate of `register` from 39/40 to 37/40 (the
     /// misses were 2.2–3.6°) and did not help ICP alone on the box (5/10 either way).
@@ -39,6 +45,10 @@ pub struct RegistrationConfig {
     /// composed as T_coarse = T_init ∘ T_PPF; T_init itself (T_PPF = identity) is refined too, so
     /// that a good prior wins where the votes fail.
     pub init_pose: Option<Pose>,
+    /// The camera position in the scene frame, for visibility-aware ICP (see
+    /// [`IcpConfig::viewpoint`]); the origin for clouds in the camera frame (SPEC), `None` to
+    /// pair every model point as plain ICP does.
+    pub viewpoint: Option<Point>,
 }
 
 impl Default for RegistrationConfig {
@@ -51,8 +61,10 @@ impl Default for RegistrationConfig {
             icp_convergence: IcpConfig::default().convergence,
             coarse_gate: 2.0,
             fine_gate: 0.6,
+            dense_gate: 0.008,
             icp_normal_gate: None,
             init_pose: None,
+            viewpoint: Some(Point::origin()),
         }
     }
 }
@@ -85,12 +97,14 @@ pub fn register(
     if config.refine_top == 0
         || !(config.coarse_gate.is_finite() && config.coarse_gate > 0.0)
         || !(config.fine_gate.is_finite() && config.fine_gate > 0.0)
+        || !(config.dense_gate.is_finite() && config.dense_gate > 0.0)
     {
         return Err(Error::invalid(
             "registration",
             format!(
-                "refine_top ({}), coarse_gate ({}) and fine_gate ({}) must be positive",
-                config.refine_top, config.coarse_gate, config.fine_gate
+                "refine_top ({}), coarse_gate ({}), fine_gate ({}) and dense_gate ({}) must be \
+                 positive",
+                config.refine_top, config.coarse_gate, config.fine_gate, config.dense_gate
             ),
         ));
     }
@@ -130,35 +144,52 @@ pub fn register(
         .collect();
     let best = timings.measure("registration_icp", || {
         let target = IcpTarget::new(scene);
-        let pass = |gate: Real| IcpConfig {
+        let pass = |distance: Real| IcpConfig {
             max_iterations: config.icp_max_iterations,
             convergence: config.icp_convergence,
-            max_correspondence_distance: gate * model.sampling_distance(),
+            max_correspondence_distance: distance,
             method: config.icp_method,
             normal_gate: config.icp_normal_gate,
+            viewpoint: config.viewpoint,
         };
+        // Every start is refined on the sampled model (a few hundred points), first with the
+        // wide gate that pulls it in, then with the narrow one that scores it; only the winner
+        // gets the pass over the dense model, which costs ten times as much per step.
+        let sampled = (model.sampled_points(), Some(model.sampled_normals()));
+        let step = model.sampling_distance();
+        let narrow_gate = step * config.fine_gate;
         let mut best: Option<(IcpResult, usize)> = None;
         for start in &starts {
             let coarse = icp(
-                model.sampled_points(),
-                Some(model.sampled_normals()),
+                sampled.0,
+                sampled.1,
                 &target,
                 start,
-                &pass(config.coarse_gate),
+                &pass(step * config.coarse_gate),
             )?;
-            let fine = icp(
-                &fine_source,
-                fine_normals.as_deref(),
+            let narrow = icp(
+                sampled.0,
+                sampled.1,
                 &target,
                 &coarse.pose,
-                &pass(config.fine_gate),
+                &pass(narrow_gate),
             )?;
-            let steps = coarse.iterations + fine.iterations;
-            if best.as_ref().is_none_or(|(b, _)| better(&fine, b)) {
-                best = Some((fine, steps));
+            let steps = coarse.iterations + narrow.iterations;
+            if best.as_ref().is_none_or(|(b, _)| better(&narrow, b)) {
+                best = Some((narrow, steps));
             }
         }
-        Ok::<_, Error>(best)
+        let Some((winner, steps)) = best else {
+            return Ok::<_, Error>(None);
+        };
+        let fine = icp(
+            &fine_source,
+            fine_normals.as_deref(),
+            &target,
+            &winner.pose,
+            &pass(narrow_gate.min(config.dense_gate)),
+        )?;
+        Ok(Some((fine, steps + fine.iterations)))
     })?;
     Ok(match best {
         Some((r, iterations)) => Registration {
