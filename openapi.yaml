@@ -113,6 +113,55 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+  /register:
+    post:
+      tags:
+      - handlers_register
+      summary: 'Registers an object model (library id or inline cloud) in a scene cloud: PPF + ICP.'
+      operationId: register
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/RegisterRequest'
+        required: true
+      responses:
+        '200':
+          description: The pose, its fitness (low when the scene does not hold the object) and the PPF hypotheses
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/RegisterResponse'
+        '400':
+          description: Malformed request, empty or invalid cloud, bad tolerance
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: Unknown model_id
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '413':
+          description: Body, scene or inline model over the limits
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '503':
+          description: Too many requests in flight
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '504':
+          description: Registration took longer than the request timeout
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
 components:
   schemas:
     Cloud:
@@ -366,6 +415,26 @@ components:
           - 'null'
           format: double
       additionalProperties: false
+    Hypothesis:
+      type: object
+      required:
+      - pose
+      - score
+      - votes
+      properties:
+        pose:
+          type: array
+          items:
+            type: number
+            format: double
+        score:
+          type: integer
+          format: int64
+          minimum: 0
+        votes:
+          type: integer
+          format: int64
+          minimum: 0
     Model:
       type: object
       required:
@@ -388,6 +457,29 @@ components:
           minimum: 0
         version:
           type: string
+    ModelCloud:
+      type: object
+      description: An inline model in its own frame; `normals` (outward, one per point) optional.
+      required:
+      - points
+      properties:
+        normals:
+          type:
+          - array
+          - 'null'
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+        points:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+      additionalProperties: false
     Obstacle:
       type: object
       description: 'An oriented box to keep clear of: center pose (16 row-major numbers), full edge lengths (m).'
@@ -551,6 +643,128 @@ components:
           maxItems: 3
           minItems: 3
       additionalProperties: false
+    RegisterRequest:
+      type: object
+      description: '`/register` request: exactly one of `model_id` and `model_cloud`.'
+      required:
+      - cloud
+      properties:
+        cloud:
+          $ref: '#/components/schemas/Cloud'
+          description: The scene, in the camera frame.
+        icp_convergence:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: ε of the ICP stop on the mean squared error (m²); default 1e-9.
+        icp_max_iterations:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: K, ICP steps per pass; default 50, at most 1000.
+          minimum: 0
+        init_pose:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: T_init, model → scene, 16 row-major numbers.
+        matching_epsilon:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Matching tolerance coefficient of eq. 2.9; default 0.6.
+        model_cloud:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/ModelCloud'
+        model_id:
+          type:
+          - string
+          - 'null'
+          description: |-
+            A library model: `door_handle` (alias `door_lever`), `drawer_pull`, `kettle_handle`
+            (alias `kettle`).
+        no_table:
+          type: boolean
+          description: 'The scene is the object alone: no table removal, no upright prior.'
+        no_upright:
+          type: boolean
+          description: Drop the upright prior (the model's up along the table normal).
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          minimum: 0
+        table:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Plane'
+            description: The table plane (n·p + d = 0) when known; otherwise estimated, unless `no_table`.
+      additionalProperties: false
+    RegisterResponse:
+      type: object
+      required:
+      - model_id
+      - pose
+      - fitness
+      - rmse
+      - iterations
+      - converged
+      - hypotheses
+      - scene_points
+      - timings_ms
+      properties:
+        converged:
+          type: boolean
+        fitness:
+          type: number
+          format: double
+          description: Fraction of the camera-facing model points within the final ICP gate (8 mm) of the scene.
+        hypotheses:
+          type: array
+          items:
+            $ref: '#/components/schemas/Hypothesis'
+          description: PPF hypotheses, best eq. 2.9 score first.
+        iterations:
+          type: integer
+          format: int64
+          minimum: 0
+        model_id:
+          type: string
+        pose:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Model → scene, 16 row-major numbers.
+        rmse:
+          type: number
+          format: double
+        scene_points:
+          type: integer
+          format: int64
+          description: Scene points left for registration after the table and speckle removal.
+          minimum: 0
+        task_frame:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/TaskFrame'
+            description: The model's task frame in the scene frame, for library models with one.
+        timings_ms:
+          type: object
+          description: Milliseconds per stage, in execution order.
+          additionalProperties:
+            type: number
+            format: double
+          propertyNames:
+            type: string
     Robot:
       type: object
       description: The UR5 every returned grasp must be reachable by; omitted fields keep the SPEC default.
@@ -602,6 +816,29 @@ components:
           type: string
           description: '`pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.'
       additionalProperties: false
+    TaskFrame:
+      type: object
+      required:
+      - origin
+      - force_direction
+      properties:
+        force_direction:
+          type: array
+          items:
+            type: number
+            format: double
+        origin:
+          type: array
+          items:
+            type: number
+            format: double
+        rotation_axis:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
     Workspace:
       type: object
       required:

@@ -17,3 +17,5 @@ pub const SERVICE_NAME: &str = "grasp.v1.GraspPlanner";
 
 #[cfg(feature = "convert")]
 pub mod convert;
+#[cfg(feature = "convert")]
+pub mod convert_register;

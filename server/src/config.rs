@@ -35,6 +35,10 @@ pub struct Config {
     /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds.
     #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = parse_seconds)]
     pub shutdown_grace: Duration,
+    /// Build the registration models' PPF tables at startup (off the request path) rather than
+    /// at the first `/register` naming each.
+    #[arg(long, env = "GRASPD_WARM_MODELS", default_value_t = true, action = clap::ArgAction::Set)]
+    pub warm_models: bool,
     /// Log line format.
     #[arg(long, env = "GRASPD_LOG_FORMAT", value_enum, default_value_t = LogFormat::Pretty)]
     pub log_format: LogFormat,
@@ -58,6 +62,8 @@ impl Config {
             request_timeout: Duration::from_secs(30),
             shutdown_grace: Duration::from_secs(10),
             log_format: LogFormat::Pretty,
+            // In-process test servers start by the dozen; each builds only what it is asked for.
+            warm_models: false,
         }
     }
 }

@@ -75,6 +75,16 @@ pub async fn serve(
             .serve_with_incoming_shutdown(TcpListenerStream::new(grpc_listener), stopped(stop_rx)),
     );
 
+    // The registration models' PPF tables are built off the request path; a request that
+    // arrives first builds (and waits for) its own model once.
+    if config.warm_models {
+        let warming = service.clone();
+        tokio::spawn(async move {
+            if let Err(e) = warming.warm_models().await {
+                tracing::error!(error = %e, "building the registration models failed");
+            }
+        });
+    }
     // The pipeline is built (today: no model to load), so both transports may take traffic.
     service.set_ready(true);
     set_health(&health, ServingStatus::Serving).await;

@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
+use grasp_core::registration::ModelLibrary;
 use tokio::sync::Semaphore;
 
 use crate::config::Config;
@@ -25,6 +26,8 @@ struct Inner {
     timeout: Duration,
     metrics: Arc<Metrics>,
     ready: AtomicBool,
+    /// Registration models by id, each built once (see [`GraspService::warm_models`]).
+    models: Arc<ModelLibrary>,
 }
 
 impl GraspService {
@@ -39,6 +42,7 @@ impl GraspService {
                 timeout: config.request_timeout,
                 metrics,
                 ready: AtomicBool::new(false),
+                models: Arc::new(ModelLibrary::functional()),
             }),
         }
     }
@@ -125,6 +129,9 @@ impl GraspService {
         result
     }
 }
+
+#[path = "service_register.rs"]
+mod register;
 
 #[cfg(test)]
 mod tests {

@@ -8,7 +8,9 @@ pub mod kabsch;
 pub mod matching;
 pub mod ppf;
 pub mod register;
+pub mod request;
 mod sampling;
+pub mod scene;
 
 #[cfg(test)]
 pub(crate) mod fixtures;
@@ -24,3 +26,8 @@ pub use ppf::{
     MAX_MODEL_POINTS, MAX_SAMPLED_MODEL_POINTS, MIN_SAMPLED_MODEL_POINTS, PpfConfig, PpfModel,
 };
 pub use register::{MAX_ICP_MODEL_POINTS, Registration, RegistrationConfig, register};
+pub use request::{
+    MAX_INLINE_MODEL_POINTS, ModelLibrary, ModelSource, RegisterRequest, RegisterResponse,
+    RegistrationModel, TableChoice, run_register,
+};
+pub use scene::{PreparedScene, ScenePrepConfig, TableSource, prepare_scene};

@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use axum::http;
 use grasp_core::pipeline as core;
+use grasp_core::registration::RegisterRequest;
 use grasp_proto::pb;
 use grasp_proto::pb::grasp_planner_server::{GraspPlanner, GraspPlannerServer};
 use tonic::{Request, Response, Status};
@@ -28,6 +29,7 @@ impl Planner {
 }
 
 const PLAN_ROUTE: &str = "/grasp.v1.GraspPlanner/Plan";
+const REGISTER_ROUTE: &str = "/grasp.v1.GraspPlanner/Register";
 
 #[tonic::async_trait]
 impl GraspPlanner for Planner {
@@ -35,40 +37,67 @@ impl GraspPlanner for Planner {
         &self,
         request: Request<pb::PlanRequest>,
     ) -> Result<Response<pb::PlanResponse>, Status> {
-        let id = request_id(
-            request
-                .metadata()
-                .get(REQUEST_ID_HEADER)
-                .and_then(|v| v.to_str().ok()),
-        );
-        let span = tracing::info_span!("grpc", request_id = %id, route = PLAN_ROUTE);
-        let start = Instant::now();
-        let result = async {
-            let request =
-                core::PlanRequest::try_from(request.into_inner()).map_err(ServiceError::from)?;
-            let response = self.service.plan(request).await?;
-            Ok::<_, ServiceError>(pb::PlanResponse::from(&response))
-        }
-        .instrument(span.clone())
-        .await;
-        let seconds = start.elapsed().as_secs_f64();
-        let code = match &result {
-            Ok(_) => tonic::Code::Ok,
-            Err(e) => e.grpc_code(),
-        };
-        self.service
-            .metrics()
-            .observe("grpc", PLAN_ROUTE, &format!("{code:?}"), seconds);
-        span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
-        let mut response = result.map(Response::new).map_err(Status::from);
-        if let Ok(value) = id.parse() {
-            match &mut response {
-                Ok(r) => r.metadata_mut().insert(REQUEST_ID_HEADER, value),
-                Err(s) => s.metadata_mut().insert(REQUEST_ID_HEADER, value),
-            };
-        }
-        response
+        let service = self.service.clone();
+        observed(&self.service, PLAN_ROUTE, request, |r| async move {
+            let request = core::PlanRequest::try_from(r).map_err(ServiceError::from)?;
+            let response = service.plan(request).await?;
+            Ok(pb::PlanResponse::from(&response))
+        })
+        .await
     }
+
+    async fn register(
+        &self,
+        request: Request<pb::RegisterRequest>,
+    ) -> Result<Response<pb::RegisterResponse>, Status> {
+        let service = self.service.clone();
+        observed(&self.service, REGISTER_ROUTE, request, |r| async move {
+            let request = RegisterRequest::try_from(r).map_err(ServiceError::from)?;
+            let response = service.register(request).await?;
+            Ok(pb::RegisterResponse::from(&response))
+        })
+        .await
+    }
+}
+
+/// One span per call with its request id, one log line and one metrics sample when it ends,
+/// the request id echoed in the response metadata.
+async fn observed<Req, Resp, F, Fut>(
+    service: &GraspService,
+    route: &'static str,
+    request: Request<Req>,
+    call: F,
+) -> Result<Response<Resp>, Status>
+where
+    F: FnOnce(Req) -> Fut,
+    Fut: std::future::Future<Output = Result<Resp, ServiceError>>,
+{
+    let id = request_id(
+        request
+            .metadata()
+            .get(REQUEST_ID_HEADER)
+            .and_then(|v| v.to_str().ok()),
+    );
+    let span = tracing::info_span!("grpc", request_id = %id, route = route);
+    let start = Instant::now();
+    let result = call(request.into_inner()).instrument(span.clone()).await;
+    let seconds = start.elapsed().as_secs_f64();
+    let code = match &result {
+        Ok(_) => tonic::Code::Ok,
+        Err(e) => e.grpc_code(),
+    };
+    service
+        .metrics()
+        .observe("grpc", route, &format!("{code:?}"), seconds);
+    span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
+    let mut response = result.map(Response::new).map_err(Status::from);
+    if let Ok(value) = id.parse() {
+        match &mut response {
+            Ok(r) => r.metadata_mut().insert(REQUEST_ID_HEADER, value),
+            Err(s) => s.metadata_mut().insert(REQUEST_ID_HEADER, value),
+        };
+    }
+    response
 }
 
 /// tonic refuses a request message over `max_decoding_message_size` from its length prefix

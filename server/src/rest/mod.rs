@@ -2,9 +2,11 @@
 //! metrics), the body limit.
 
 pub mod dto;
+pub mod dto_register;
 pub mod dto_robot;
 mod extract;
 mod handlers;
+mod handlers_register;
 pub mod openapi;
 pub mod ordered;
 
@@ -29,11 +31,19 @@ pub struct AppState {
 }
 
 /// The routes the server serves (the openapi test checks each is in the contract).
-pub const ROUTES: [&str; 5] = ["/plan", "/healthz", "/readyz", "/metrics", "/openapi.yaml"];
+pub const ROUTES: [&str; 6] = [
+    "/plan",
+    "/register",
+    "/healthz",
+    "/readyz",
+    "/metrics",
+    "/openapi.yaml",
+];
 
 pub fn router(state: AppState) -> Router {
     Router::new()
         .route("/plan", post(handlers::plan))
+        .route("/register", post(handlers_register::register))
         .route("/healthz", get(handlers::healthz))
         .route("/readyz", get(handlers::readyz))
         .route("/metrics", get(handlers::metrics))

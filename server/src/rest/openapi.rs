@@ -3,7 +3,7 @@
 
 use utoipa::OpenApi;
 
-use super::{dto, handlers};
+use super::{dto, handlers, handlers_register};
 
 /// The committed contract, served at `/openapi.yaml`.
 pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
@@ -17,6 +17,7 @@ pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
     ),
     paths(
         handlers::plan,
+        handlers_register::register,
         handlers::healthz,
         handlers::readyz,
         handlers::metrics,

@@ -1,0 +1,34 @@
+//! The `/register` handler.
+
+use axum::Json;
+use axum::extract::State;
+use grasp_core::registration as core;
+
+use super::AppState;
+use super::dto;
+use super::dto_register;
+use super::extract::AppJson;
+use crate::error::ServiceError;
+
+/// Registers an object model (library id or inline cloud) in a scene cloud: PPF + ICP.
+#[utoipa::path(
+    post,
+    path = "/register",
+    request_body = dto_register::RegisterRequest,
+    responses(
+        (status = 200, description = "The pose, its fitness (low when the scene does not hold the object) and the PPF hypotheses", body = dto_register::RegisterResponse),
+        (status = 400, description = "Malformed request, empty or invalid cloud, bad tolerance", body = dto::ErrorBody),
+        (status = 404, description = "Unknown model_id", body = dto::ErrorBody),
+        (status = 413, description = "Body, scene or inline model over the limits", body = dto::ErrorBody),
+        (status = 503, description = "Too many requests in flight", body = dto::ErrorBody),
+        (status = 504, description = "Registration took longer than the request timeout", body = dto::ErrorBody),
+    )
+)]
+pub async fn register(
+    State(state): State<AppState>,
+    AppJson(body): AppJson<dto_register::RegisterRequest>,
+) -> Result<Json<dto_register::RegisterResponse>, ServiceError> {
+    let request = core::RegisterRequest::try_from(body)?;
+    let response = state.service.register(request).await?;
+    Ok(Json(dto_register::RegisterResponse::from(&response)))
+}
