@@ -19,3 +19,5 @@ pub const SERVICE_NAME: &str = "grasp.v1.GraspPlanner";
 pub mod convert;
 #[cfg(feature = "convert")]
 pub mod convert_eval;
+#[cfg(feature = "convert")]
+pub mod convert_register;

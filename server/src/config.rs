@@ -41,6 +41,10 @@ pub struct Config {
     /// else no objects. A directory given explicitly must load.
     #[arg(long, env = "GRASPD_OBJECTS_DIR")]
     pub objects_dir: Option<PathBuf>,
+    /// Build the registration models' PPF tables at startup (off the request path) rather than
+    /// at the first `/register` naming each.
+    #[arg(long, env = "GRASPD_WARM_MODELS", default_value_t = true, action = clap::ArgAction::Set)]
+    pub warm_models: bool,
     /// Log line format.
     #[arg(long, env = "GRASPD_LOG_FORMAT", value_enum, default_value_t = LogFormat::Pretty)]
     pub log_format: LogFormat,
@@ -69,6 +73,8 @@ impl Config {
                 "/../models/objects"
             ))),
             log_format: LogFormat::Pretty,
+            // In-process test servers start by the dozen; each builds only what it is asked for.
+            warm_models: false,
         }
     }
 }

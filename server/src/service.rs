@@ -7,6 +7,7 @@ use std::time::Duration;
 
 use grasp_core::eval::{EvalLimits, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
+use grasp_core::registration::ModelLibrary;
 use grasp_core::scene::ObjectLibrary;
 use tokio::sync::Semaphore;
 
@@ -29,6 +30,8 @@ struct Inner {
     timeout: Duration,
     metrics: Arc<Metrics>,
     ready: AtomicBool,
+    /// Registration models by id, each built once (see [`GraspService::warm_models`]).
+    models: Arc<ModelLibrary>,
 }
 
 impl GraspService {
@@ -55,6 +58,7 @@ impl GraspService {
                 timeout: config.request_timeout,
                 metrics,
                 ready: AtomicBool::new(false),
+                models: Arc::new(ModelLibrary::functional()),
             }),
         }
     }
@@ -178,6 +182,9 @@ impl GraspService {
         }
     }
 }
+
+#[path = "service_register.rs"]
+mod register;
 
 #[cfg(test)]
 mod tests {

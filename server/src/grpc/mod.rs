@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use axum::http;
 use grasp_core::pipeline as core;
+use grasp_core::registration::RegisterRequest;
 use grasp_proto::pb;
 use grasp_proto::pb::grasp_planner_server::{GraspPlanner, GraspPlannerServer};
 use tonic::{Request, Response, Status};
@@ -29,6 +30,7 @@ impl Planner {
 
 const PLAN_ROUTE: &str = "/grasp.v1.GraspPlanner/Plan";
 const EVALUATE_ROUTE: &str = "/grasp.v1.GraspPlanner/Evaluate";
+const REGISTER_ROUTE: &str = "/grasp.v1.GraspPlanner/Register";
 
 #[tonic::async_trait]
 impl GraspPlanner for Planner {
@@ -36,8 +38,9 @@ impl GraspPlanner for Planner {
         &self,
         request: Request<pb::PlanRequest>,
     ) -> Result<Response<pb::PlanResponse>, Status> {
-        self.call(PLAN_ROUTE, request, |service, message| async move {
-            let request = core::PlanRequest::try_from(message).map_err(ServiceError::from)?;
+        let service = self.service.clone();
+        observed(&self.service, PLAN_ROUTE, request, |r| async move {
+            let request = core::PlanRequest::try_from(r).map_err(ServiceError::from)?;
             let response = service.plan(request).await?;
             Ok(pb::PlanResponse::from(&response))
         })
@@ -48,58 +51,68 @@ impl GraspPlanner for Planner {
         &self,
         request: Request<pb::EvaluateRequest>,
     ) -> Result<Response<pb::EvaluateResponse>, Status> {
-        self.call(EVALUATE_ROUTE, request, |service, message| async move {
+        let service = self.service.clone();
+        observed(&self.service, EVALUATE_ROUTE, request, |r| async move {
             let request =
-                grasp_core::eval::EvaluateRequest::try_from(message).map_err(ServiceError::from)?;
+                grasp_core::eval::EvaluateRequest::try_from(r).map_err(ServiceError::from)?;
             let response = service.evaluate(request).await?;
             Ok(pb::EvaluateResponse::from(&response))
         })
         .await
     }
+
+    async fn register(
+        &self,
+        request: Request<pb::RegisterRequest>,
+    ) -> Result<Response<pb::RegisterResponse>, Status> {
+        let service = self.service.clone();
+        observed(&self.service, REGISTER_ROUTE, request, |r| async move {
+            let request = RegisterRequest::try_from(r).map_err(ServiceError::from)?;
+            let response = service.register(request).await?;
+            Ok(pb::RegisterResponse::from(&response))
+        })
+        .await
+    }
 }
 
-impl Planner {
-    /// One rpc: its span with the request id, the metrics sample, the status mapping, the
-    /// request id echoed in the response metadata.
-    async fn call<M, R, F, Fut>(
-        &self,
-        route: &'static str,
-        request: Request<M>,
-        handle: F,
-    ) -> Result<Response<R>, Status>
-    where
-        F: FnOnce(GraspService, M) -> Fut,
-        Fut: std::future::Future<Output = Result<R, ServiceError>>,
-    {
-        let id = request_id(
-            request
-                .metadata()
-                .get(REQUEST_ID_HEADER)
-                .and_then(|v| v.to_str().ok()),
-        );
-        let span = tracing::info_span!("grpc", request_id = %id, route = route);
-        let start = Instant::now();
-        let result = handle(self.service.clone(), request.into_inner())
-            .instrument(span.clone())
-            .await;
-        let seconds = start.elapsed().as_secs_f64();
-        let code = match &result {
-            Ok(_) => tonic::Code::Ok,
-            Err(e) => e.grpc_code(),
+/// One span per call with its request id, one log line and one metrics sample when it ends,
+/// the request id echoed in the response metadata.
+async fn observed<Req, Resp, F, Fut>(
+    service: &GraspService,
+    route: &'static str,
+    request: Request<Req>,
+    call: F,
+) -> Result<Response<Resp>, Status>
+where
+    F: FnOnce(Req) -> Fut,
+    Fut: std::future::Future<Output = Result<Resp, ServiceError>>,
+{
+    let id = request_id(
+        request
+            .metadata()
+            .get(REQUEST_ID_HEADER)
+            .and_then(|v| v.to_str().ok()),
+    );
+    let span = tracing::info_span!("grpc", request_id = %id, route = route);
+    let start = Instant::now();
+    let result = call(request.into_inner()).instrument(span.clone()).await;
+    let seconds = start.elapsed().as_secs_f64();
+    let code = match &result {
+        Ok(_) => tonic::Code::Ok,
+        Err(e) => e.grpc_code(),
+    };
+    service
+        .metrics()
+        .observe("grpc", route, &format!("{code:?}"), seconds);
+    span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
+    let mut response = result.map(Response::new).map_err(Status::from);
+    if let Ok(value) = id.parse() {
+        match &mut response {
+            Ok(r) => r.metadata_mut().insert(REQUEST_ID_HEADER, value),
+            Err(s) => s.metadata_mut().insert(REQUEST_ID_HEADER, value),
         };
-        self.service
-            .metrics()
-            .observe("grpc", route, &format!("{code:?}"), seconds);
-        span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
-        let mut response = result.map(Response::new).map_err(Status::from);
-        if let Ok(value) = id.parse() {
-            match &mut response {
-                Ok(r) => r.metadata_mut().insert(REQUEST_ID_HEADER, value),
-                Err(s) => s.metadata_mut().insert(REQUEST_ID_HEADER, value),
-            };
-        }
-        response
     }
+    response
 }
 
 /// tonic refuses a request message over `max_decoding_message_size` from its length prefix

@@ -5,9 +5,11 @@ pub mod dto;
 pub mod dto_eval;
 pub mod dto_eval_pb;
 pub mod dto_grasp;
+pub mod dto_register;
 pub mod dto_robot;
 mod extract;
 mod handlers;
+mod handlers_register;
 pub mod openapi;
 pub mod ordered;
 
@@ -32,9 +34,10 @@ pub struct AppState {
 }
 
 /// The routes the server serves (the openapi test checks each is in the contract).
-pub const ROUTES: [&str; 6] = [
+pub const ROUTES: [&str; 7] = [
     "/plan",
     "/evaluate",
+    "/register",
     "/healthz",
     "/readyz",
     "/metrics",
@@ -45,6 +48,7 @@ pub fn router(state: AppState) -> Router {
     Router::new()
         .route("/plan", post(handlers::plan))
         .route("/evaluate", post(handlers::evaluate))
+        .route("/register", post(handlers_register::register))
         .route("/healthz", get(handlers::healthz))
         .route("/readyz", get(handlers::readyz))
         .route("/metrics", get(handlers::metrics))
