@@ -5,11 +5,13 @@
 //! [`Pipeline::plan`]; nothing else in the workspace plans grasps.
 
 mod plan;
+mod preprocess;
 mod request;
 mod response;
 mod robot;
 
-pub use plan::{Pipeline, PreprocessConfig};
+pub use plan::Pipeline;
+pub use preprocess::{ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
 pub use request::{Limits, PlanRequest, PlannerKind, TaskKind};
 pub use response::{
     CloudStats, ModelInfo, PlanResponse, PlannedGrasp, RejectReason, Rejections, Timings,

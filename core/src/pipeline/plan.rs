@@ -1,52 +1,18 @@
 //! [`Pipeline::plan`]: the stage sequence of `/plan`.
 
-use crate::cloud::index::PointIndex;
-use crate::cloud::plane::{RansacConfig, fit_table_plane, split_by_plane};
-use crate::cloud::{PointCloud, crop, fps, normals, voxel};
 use crate::constraints::scene::{self, SceneConfig};
 use crate::constraints::visibility::{self, VisibilityMap};
 use crate::error::{Error, Result};
-use crate::math::Real;
+use crate::pipeline::preprocess::{
+    ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess,
+};
 use crate::pipeline::{
-    CloudStats, Limits, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, PlannerKind,
-    RejectReason, Rejections, TaskKind, Timings, plan_grasp,
+    Limits, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, PlannerKind, RejectReason,
+    Rejections, TaskKind, Timings, plan_grasp,
 };
 use crate::planner::{GeometricConfig, SceneView, generate_candidates};
 use crate::ranking::{RankingConfig, rank_with};
 use crate::rng::SplitMix64;
-
-/// Preprocessing parameters (SPEC pipeline step 2). Not per request: they are properties of the
-/// sensor and of the deployment, set once at startup.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PreprocessConfig {
-    /// Points nearer to / farther from the viewpoint than this are dropped (m): a depth camera's
-    /// working range (the SPEC sensor sees 0.5–0.9 m scenes; 0.1–3 m leaves room).
-    pub min_range: Real,
-    pub max_range: Real,
-    /// Voxel edge (m): 3 mm keeps the 10 mm fingers' clearance checks dense (≥ 3 points across a
-    /// finger) while cutting a 640×480 view to tens of thousands of points.
-    pub voxel_size: Real,
-    pub ransac: RansacConfig,
-    /// Points closer than this to the table plane are the table (m); equal to RANSAC's inlier
-    /// threshold so that what RANSAC called table is removed.
-    pub table_margin: Real,
-    /// Neighbors of the kNN-PCA normals: 16 points span ~1 cm at 3 mm voxels.
-    pub normal_neighbors: usize,
-}
-
-impl Default for PreprocessConfig {
-    fn default() -> Self {
-        let ransac = RansacConfig::default();
-        Self {
-            min_range: 0.1,
-            max_range: 3.0,
-            voxel_size: 0.003,
-            table_margin: ransac.distance_threshold,
-            ransac,
-            normal_neighbors: 16,
-        }
-    }
-}
 
 /// The planning pipeline with its configuration (and, later, its loaded network).
 #[derive(Debug, Clone, Default)]
@@ -93,67 +59,29 @@ impl Pipeline {
         }
         let fallback = request.planner == PlannerKind::Network && !self.has_network();
         let mut timings = Timings::default();
-        let mut stats = CloudStats::default();
         let mut rng = SplitMix64::new(request.seed);
-        let config = &self.preprocess;
         let viewpoint = request.viewpoint;
 
         let raw = timings.measure("decode", || request.cloud.decode(&self.limits.decode))?;
-        let sanitized = timings.measure("sanitize", || PointCloud::sanitize(raw))?;
-        stats.input_points = sanitized.input_points;
-        stats.dropped_non_finite = sanitized.dropped_non_finite;
-
-        let cropped = timings.measure("crop", || -> Result<PointCloud> {
-            let before = sanitized.cloud.len();
-            let in_range = crop::crop_range(
-                &sanitized.cloud,
-                config.min_range,
-                config.max_range,
-                &viewpoint,
-            )?
-            .ok_or(Error::NothingLeft {
-                stage: "the camera range crop (0.1 m to 3 m from the viewpoint)",
-                before,
-            })?;
-            match &request.workspace {
-                Some(workspace) => crop::crop(&in_range, workspace).ok_or(Error::NothingLeft {
-                    stage: "the workspace crop",
-                    before: in_range.len(),
-                }),
-                None => Ok(in_range),
-            }
-        })?;
-        stats.after_crop = cropped.len();
-
-        // Voxelizing before RANSAC (the SPEC lists the table first) gives the same plane on a
-        // tenth of the points: the table is what dominates a raw view.
-        let dense = timings.measure("voxel", || {
-            voxel::voxel_downsample(&cropped, config.voxel_size)
-        })?;
-        drop(cropped);
-
-        let (table, objects) = timings.measure("table", || -> Result<_> {
-            let table = match request.table {
-                Some(plane) => Some(plane.facing(&viewpoint)),
-                None => {
-                    fit_table_plane(dense.points(), &config.ransac, &viewpoint, &mut rng.fork())?
-                        .map(|fit| fit.plane)
-                }
-            };
-            let objects = match &table {
-                Some(plane) => {
-                    let split = split_by_plane(&dense, plane, config.table_margin)?;
-                    stats.table_inliers = split.on_plane;
-                    split.above
-                }
-                None => Some(dense.clone()),
-            };
-            Ok((table, objects))
-        })?;
-        stats.after_voxel = dense.len();
+        let input = PreprocessInput {
+            viewpoint,
+            workspace: request.workspace.as_ref(),
+            table: request.table,
+            num_points: request.num_points,
+        };
+        let Preprocessed {
+            table,
+            objects,
+            stats,
+        } = preprocess(raw, &self.preprocess, &input, &mut rng, &mut timings)?;
 
         let model = self.model_info(fallback);
-        let Some(objects) = objects else {
+        let Some(ObjectCloud {
+            cloud: objects,
+            index,
+            samples,
+        }) = objects
+        else {
             // Nothing stands on the table: a valid scene with no grasp, not an error.
             return Ok(PlanResponse {
                 grasps: Vec::new(),
@@ -165,26 +93,6 @@ impl Pipeline {
                 model,
             });
         };
-
-        let (objects, index) = timings.measure("normals", || -> Result<_> {
-            let index = PointIndex::new(objects.points()).ok_or_else(|| {
-                Error::Internal("empty object cloud after the table split".into())
-            })?;
-            let normals = normals::estimate_normals_with_index(
-                &index,
-                objects.points(),
-                objects.points(),
-                config.normal_neighbors,
-                &viewpoint,
-            )?;
-            Ok((objects.with_normals(normals)?, index))
-        })?;
-
-        let samples = timings.measure("sample", || {
-            let first = rng.below(objects.len());
-            fps::farthest_point_sampling(objects.points(), request.num_points, first)
-        })?;
-        stats.points_used = samples.len();
 
         let visibility = timings.measure("visibility", || {
             VisibilityMap::new(objects.points(), &viewpoint, visibility::DEFAULT_CELL)
