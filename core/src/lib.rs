@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod grasp;
 pub mod gripper;
 pub mod math;
+pub mod network;
 pub mod pipeline;
 pub mod planner;
 pub mod ranking;
