@@ -5,7 +5,9 @@ pub mod indexing;
 pub mod input;
 pub mod labels;
 pub mod npy;
+pub mod shard;
 
 pub use indexing::{IndexingConfig, NetworkIndices};
 pub use input::NetworkInput;
 pub use labels::{LabelConfig, LabelGrasp, PointLabels, label_grasps, label_points};
+pub use shard::{ShardBuffer, TrainingSample};

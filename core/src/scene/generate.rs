@@ -199,7 +199,7 @@ fn is_free(
 /// A camera on the front side (−y) of the table, yawed by at most `max_yaw_deg` around the
 /// table's vertical axis, at the sampled elevation and distance, its optical axis through the
 /// table center and its image rows parallel to the table (no roll).
-fn draw_camera_pose(rng: &mut SplitMix64, config: &GeneratorConfig) -> Pose {
+pub fn draw_camera_pose(rng: &mut SplitMix64, config: &GeneratorConfig) -> Pose {
     let elevation = rng
         .range(config.elevation_deg.0, config.elevation_deg.1)
         .to_radians();
