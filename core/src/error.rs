@@ -54,6 +54,9 @@ pub enum Error {
     Unsupported { what: String, reason: String },
     #[error("{what} `{id}` not found")]
     NotFound { what: &'static str, id: String },
+    /// The network model file is missing, corrupt, or does not follow the network contract.
+    #[error("network model: {reason}")]
+    Model { reason: String },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -70,7 +73,7 @@ impl Error {
             Error::TooManyPoints { .. } | Error::TooLarge { .. } => ErrorKind::PayloadTooLarge,
             Error::Unsupported { .. } => ErrorKind::Unprocessable,
             Error::NotFound { .. } => ErrorKind::NotFound,
-            Error::Internal(_) => ErrorKind::Internal,
+            Error::Model { .. } | Error::Internal(_) => ErrorKind::Internal,
         }
     }
 
@@ -87,6 +90,7 @@ impl Error {
             Error::Unknown { .. } => "unknown_name",
             Error::Unsupported { .. } => "unsupported",
             Error::NotFound { .. } => "not_found",
+            Error::Model { .. } => "model",
             Error::Internal(_) => "internal",
         }
     }

@@ -231,7 +231,7 @@ mod tests {
         let out = rank_with(list, &config, &mut rej, RejectReason::Unreachable, |a| {
             calls += 1;
             let rank = ((0.9 - a.score) / 0.1).round() as usize;
-            (rank % 2 == 0).then_some(rank)
+            rank.is_multiple_of(2).then_some(rank)
         });
         let ranks: Vec<usize> = out.iter().map(|(_, r)| *r).collect();
         assert_eq!(ranks, vec![0, 2, 4]);

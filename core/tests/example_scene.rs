@@ -74,10 +74,10 @@ fn every_returned_grasp_is_collision_free_and_antipodal_on_the_true_shapes() {
                 for iy in -1..=1 {
                     let y = 0.5 * gripper.finger_depth * iy as Real * 0.9;
                     let origin = g.pose * Point::new(side * 0.5 * g.width, y, z);
-                    if let Some(hit) = first_hit(&scene, origin, -x * side, g.width) {
-                        if best.is_none_or(|b| hit.0 < b.0) {
-                            best = Some(hit);
-                        }
+                    if let Some(hit) = first_hit(&scene, origin, -x * side, g.width)
+                        && best.is_none_or(|b| hit.0 < b.0)
+                    {
+                        best = Some(hit);
                     }
                 }
             }

@@ -1,8 +1,11 @@
 //! [`Pipeline::plan`]: the stage sequence of `/plan`.
 
+use std::sync::Arc;
+
 use crate::constraints::scene::{self, SceneConfig};
 use crate::constraints::visibility::{self, VisibilityMap};
 use crate::error::{Error, Result};
+use crate::network::{self, IndexingConfig, NetworkInput, NetworkModel, decode::DecodeConfig};
 use crate::pipeline::preprocess::{
     ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess,
 };
@@ -14,12 +17,15 @@ use crate::planner::{GeometricConfig, SceneView, generate_candidates};
 use crate::ranking::{RankingConfig, rank_with};
 use crate::rng::SplitMix64;
 
-/// The planning pipeline with its configuration (and, later, its loaded network).
+/// The planning pipeline with its configuration and, when loaded, its network.
 #[derive(Debug, Clone, Default)]
 pub struct Pipeline {
     limits: Limits,
     preprocess: PreprocessConfig,
     geometric: GeometricConfig,
+    network: Option<Arc<NetworkModel>>,
+    indexing: IndexingConfig,
+    decode: DecodeConfig,
 }
 
 /// The geometric planner's identity in responses.
@@ -37,6 +43,18 @@ impl Pipeline {
         Self { preprocess, ..self }
     }
 
+    /// Serves `planner: network` with `model` (built once at startup; shared by every call).
+    pub fn with_network(self, model: Arc<NetworkModel>) -> Self {
+        Self {
+            network: Some(model),
+            ..self
+        }
+    }
+
+    pub fn network(&self) -> Option<&Arc<NetworkModel>> {
+        self.network.as_ref()
+    }
+
     pub fn limits(&self) -> &Limits {
         &self.limits
     }
@@ -44,7 +62,7 @@ impl Pipeline {
     /// Whether a learned network is loaded; without one, `planner: network` falls back to the
     /// geometric planner (reported in `ModelInfo::fallback`).
     pub fn has_network(&self) -> bool {
-        false
+        self.network.is_some()
     }
 
     pub fn plan(&self, request: &PlanRequest) -> Result<PlanResponse> {
@@ -57,7 +75,11 @@ impl Pipeline {
                     .into(),
             });
         }
-        let fallback = request.planner == PlannerKind::Network && !self.has_network();
+        let network = match request.planner {
+            PlannerKind::Network => self.network.as_deref(),
+            PlannerKind::Geometric => None,
+        };
+        let fallback = request.planner == PlannerKind::Network && network.is_none();
         let mut timings = Timings::default();
         let mut rng = SplitMix64::new(request.seed);
         let viewpoint = request.viewpoint;
@@ -75,13 +97,8 @@ impl Pipeline {
             stats,
         } = preprocess(raw, &self.preprocess, &input, &mut rng, &mut timings)?;
 
-        let model = self.model_info(fallback);
-        let Some(ObjectCloud {
-            cloud: objects,
-            index,
-            samples,
-        }) = objects
-        else {
+        let model = self.model_info(network, fallback);
+        let Some(view_objects) = objects else {
             // Nothing stands on the table: a valid scene with no grasp, not an error.
             return Ok(PlanResponse {
                 grasps: Vec::new(),
@@ -94,10 +111,15 @@ impl Pipeline {
             });
         };
 
+        let ObjectCloud {
+            cloud: objects,
+            index,
+            samples,
+        } = &view_objects;
         let visibility = timings.measure("visibility", || {
             VisibilityMap::new(objects.points(), &viewpoint, visibility::DEFAULT_CELL)
         });
-        let view = SceneView::new(&objects, &index, &samples, viewpoint)?
+        let view = SceneView::new(objects, index, samples, viewpoint)?
             .with_table(table)
             .with_obstacles(&request.obstacles)
             .with_visibility(visibility.as_ref());
@@ -106,9 +128,20 @@ impl Pipeline {
             clearance: request.clearance,
             ..self.geometric.clone()
         };
-        let candidates = timings.measure("candidates", || {
-            generate_candidates(&view, &request.gripper, &geometric, &mut rng, &mut rejected)
-        });
+        let candidates = match network {
+            Some(net) => {
+                let input = timings.measure("network_indexing", || {
+                    NetworkInput::new(&view_objects, request.num_points, &self.indexing)
+                })?;
+                let output = timings.measure("inference", || net.run(&input))?;
+                timings.measure("candidates", || {
+                    network::decode::decode(&input, &output, &request.gripper, &self.decode)
+                })
+            }
+            None => timings.measure("candidates", || {
+                generate_candidates(&view, &request.gripper, &geometric, &mut rng, &mut rejected)
+            }),
+        };
         let generated = candidates.len() + rejected.total();
 
         let scene_config = SceneConfig {
@@ -186,7 +219,16 @@ impl Pipeline {
         })
     }
 
-    fn model_info(&self, fallback: bool) -> ModelInfo {
+    fn model_info(&self, network: Option<&NetworkModel>, fallback: bool) -> ModelInfo {
+        if let Some(net) = network {
+            let meta = net.meta();
+            return ModelInfo {
+                name: meta.name.clone(),
+                version: meta.version.clone(),
+                params: meta.params,
+                fallback: false,
+            };
+        }
         let (name, version) = GEOMETRIC_MODEL;
         ModelInfo {
             name: name.into(),

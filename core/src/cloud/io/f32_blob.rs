@@ -9,7 +9,7 @@ const POINT_BYTES: usize = 12;
 
 /// Decodes little-endian f32 x, y, z triples (NaN/Inf kept; see `PointCloud::sanitize`).
 pub fn decode(bytes: &[u8], limits: &DecodeLimits) -> Result<RawCloud> {
-    if bytes.len() % POINT_BYTES != 0 {
+    if !bytes.len().is_multiple_of(POINT_BYTES) {
         return Err(Error::parse(
             "f32 blob",
             format!(
