@@ -153,7 +153,7 @@ impl TryFrom<pb::Cloud> for CloudInput {
 
 /// Packed x, y, z floats into points. Non-finite values pass: the pipeline drops and counts them.
 pub fn points_from_xyz(field: &str, xyz: &[f32]) -> Result<CloudInput> {
-    if xyz.len() % 3 != 0 {
+    if !xyz.len().is_multiple_of(3) {
         return Err(Error::invalid(
             field,
             format!("needs x, y, z triples, got {} numbers", xyz.len()),

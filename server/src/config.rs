@@ -1,6 +1,7 @@
 //! Command line and environment configuration of `graspd`.
 
 use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::{Parser, ValueEnum};
@@ -35,6 +36,15 @@ pub struct Config {
     /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds.
     #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = parse_seconds)]
     pub shutdown_grace: Duration,
+    /// The network model (ONNX, models/NETWORK_CONTRACT.md) served by `planner: network`;
+    /// default: the model embedded in the binary, if any. A missing or corrupt model stops
+    /// graspd from starting unless --allow-geometric-fallback.
+    #[arg(long, env = "GRASPD_MODEL")]
+    pub model: Option<PathBuf>,
+    /// Serve the geometric planner (reporting model.fallback = true) when the network model
+    /// is missing or corrupt, instead of refusing to start.
+    #[arg(long, env = "GRASPD_ALLOW_GEOMETRIC_FALLBACK")]
+    pub allow_geometric_fallback: bool,
     /// Log line format.
     #[arg(long, env = "GRASPD_LOG_FORMAT", value_enum, default_value_t = LogFormat::Pretty)]
     pub log_format: LogFormat,
@@ -57,6 +67,8 @@ impl Config {
             max_concurrent_plans: default_concurrency(),
             request_timeout: Duration::from_secs(30),
             shutdown_grace: Duration::from_secs(10),
+            model: None,
+            allow_geometric_fallback: false,
             log_format: LogFormat::Pretty,
         }
     }

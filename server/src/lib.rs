@@ -6,6 +6,7 @@ pub mod config;
 pub mod error;
 pub mod grpc;
 pub mod metrics;
+pub mod model;
 mod request_id;
 pub mod rest;
 pub mod service;
@@ -38,7 +39,17 @@ pub async fn serve(
     let http_addr = http_listener.local_addr()?;
     let grpc_addr = grpc_listener.local_addr()?;
     let metrics = Arc::new(Metrics::default());
-    let service = GraspService::new(Pipeline::new(Limits::default()), &config, metrics);
+    // Parsing and optimizing the plans takes up to seconds: off the async workers, and before
+    // either transport reports ready.
+    let load_config = config.clone();
+    let network = tokio::task::spawn_blocking(move || model::load(&load_config))
+        .await
+        .context("the model loading task")??;
+    let mut pipeline = Pipeline::new(Limits::default());
+    if let Some(network) = network {
+        pipeline = pipeline.with_network(network);
+    }
+    let service = GraspService::new(pipeline, &config, metrics);
 
     let (health, health_service) = tonic_health::server::health_reporter();
     set_health(&health, ServingStatus::NotServing).await;
@@ -75,7 +86,7 @@ pub async fn serve(
             .serve_with_incoming_shutdown(TcpListenerStream::new(grpc_listener), stopped(stop_rx)),
     );
 
-    // The pipeline is built (today: no model to load), so both transports may take traffic.
+    // The pipeline is built and its network (if any) loaded, so both transports may take traffic.
     service.set_ready(true);
     set_health(&health, ServingStatus::Serving).await;
     tracing::info!(%http_addr, %grpc_addr, max_body_bytes = config.max_body_bytes,
