@@ -60,6 +60,9 @@ pub enum Error {
     Unsupported { what: String, reason: String },
     #[error("{what} `{id}` not found")]
     NotFound { what: &'static str, id: String },
+    /// The network model file is missing, corrupt, or does not follow the network contract.
+    #[error("network model: {reason}")]
+    Model { reason: String },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -78,7 +81,7 @@ impl Error {
             }
             Error::Unsupported { .. } => ErrorKind::Unprocessable,
             Error::NotFound { .. } => ErrorKind::NotFound,
-            Error::Internal(_) => ErrorKind::Internal,
+            Error::Model { .. } | Error::Internal(_) => ErrorKind::Internal,
         }
     }
 
@@ -95,6 +98,7 @@ impl Error {
             Error::Unknown { .. } => "unknown_name",
             Error::Unsupported { .. } => "unsupported",
             Error::NotFound { .. } => "not_found",
+            Error::Model { .. } => "model",
             Error::Internal(_) => "internal",
         }
     }

@@ -75,9 +75,10 @@ proptest! {
         check_round_trip(q, current, 1e-7)?;
     }
 
-    /// Elbow clearly bent (θ3 ∈ ±[1.4, 1.9]), wrist clearly away from its singularity and the
-    /// wrist center well inside the 0.2–0.55 m shell around the shoulder: all four other
-    /// branches then stay reachable, so the pose has exactly 8 distinct solutions.
+    /// Elbow clearly bent (θ3 ∈ ±[1.4, 1.9]), wrist clearly away from its singularity, and the
+    /// wrist center clearly off the shoulder singularity (its distance from the base z axis
+    /// 5 cm more than d4 = 0.10915 m, where the two θ1 branches meet): all the other branches
+    /// then stay reachable and distinct, so the pose has exactly 8 solutions.
     #[test]
     fn interior_poses_have_eight_solutions(
         t1 in -PI..PI, t2 in -PI..PI, t3 in 1.4..1.9f64, t4 in -PI..PI,
@@ -86,6 +87,9 @@ proptest! {
         let q = [t1, t2, if flip3 { -t3 } else { t3 }, t4, if flip5 { -t5 } else { t5 }, t6];
         let model = RobotModel::ur5();
         let target = flange_pose(&model, &q);
+        // Wrist center p05 = flange origin − d6·z6 (UR5 DH: d6 = 0.0823 m).
+        let wrist = target.translation.vector - target.rotation * (Vector::z() * 0.0823);
+        prop_assume!(wrist.x.hypot(wrist.y) > 0.10915 + 0.05);
         let solutions = inverse_flange(&model, &target, &q).unwrap();
         prop_assert_eq!(solutions.len(), 8, "q = {:?}", q);
         for (i, a) in solutions.iter().enumerate() {

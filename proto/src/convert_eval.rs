@@ -173,7 +173,7 @@ fn eval_object(index: usize, value: pb::EvalObject) -> Result<EvalObject> {
 
 /// A mesh from packed vertex coordinates and face indices (range checks are the core's).
 pub fn mesh(field: &str, vertices: &[Real], faces: &[u32]) -> Result<ShapeSpec> {
-    if vertices.len() % 3 != 0 || faces.len() % 3 != 0 {
+    if !vertices.len().is_multiple_of(3) || !faces.len().is_multiple_of(3) {
         return Err(Error::invalid(
             field,
             format!(

@@ -11,7 +11,7 @@ use crate::pb;
 
 /// x, y, z triples of a packed f32 array, as points or vectors; finite values only.
 fn triples(field: &str, xyz: &[f32]) -> Result<Vec<[Real; 3]>> {
-    if xyz.len() % 3 != 0 {
+    if !xyz.len().is_multiple_of(3) {
         return Err(Error::invalid(
             field,
             format!("needs a multiple of 3 numbers, got {}", xyz.len()),

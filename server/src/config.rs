@@ -45,6 +45,15 @@ pub struct Config {
     /// at the first `/register` naming each.
     #[arg(long, env = "GRASPD_WARM_MODELS", default_value_t = true, action = clap::ArgAction::Set)]
     pub warm_models: bool,
+    /// The network model (ONNX, models/NETWORK_CONTRACT.md) served by `planner: network`;
+    /// default: the model embedded in the binary, if any. A missing or corrupt model stops
+    /// graspd from starting unless --allow-geometric-fallback.
+    #[arg(long, env = "GRASPD_MODEL")]
+    pub model: Option<PathBuf>,
+    /// Serve the geometric planner (reporting model.fallback = true) when the network model
+    /// is missing or corrupt, instead of refusing to start.
+    #[arg(long, env = "GRASPD_ALLOW_GEOMETRIC_FALLBACK")]
+    pub allow_geometric_fallback: bool,
     /// Log line format.
     #[arg(long, env = "GRASPD_LOG_FORMAT", value_enum, default_value_t = LogFormat::Pretty)]
     pub log_format: LogFormat,
@@ -72,6 +81,8 @@ impl Config {
                 env!("CARGO_MANIFEST_DIR"),
                 "/../models/objects"
             ))),
+            model: None,
+            allow_geometric_fallback: false,
             log_format: LogFormat::Pretty,
             // In-process test servers start by the dozen; each builds only what it is asked for.
             warm_models: false,

@@ -6,6 +6,7 @@ pub mod config;
 pub mod error;
 pub mod grpc;
 pub mod metrics;
+pub mod model;
 mod request_id;
 pub mod rest;
 pub mod service;
@@ -42,8 +43,17 @@ pub async fn serve(
         .load_objects()
         .map_err(|e| anyhow::anyhow!("loading the object models: {e}"))?;
     let object_count = objects.len();
-    let service =
-        GraspService::with_objects(Pipeline::new(Limits::default()), objects, &config, metrics);
+    // Parsing and optimizing the plans takes up to seconds: off the async workers, and before
+    // either transport reports ready.
+    let load_config = config.clone();
+    let network = tokio::task::spawn_blocking(move || model::load(&load_config))
+        .await
+        .context("the model loading task")??;
+    let mut pipeline = Pipeline::new(Limits::default());
+    if let Some(network) = network {
+        pipeline = pipeline.with_network(network);
+    }
+    let service = GraspService::with_objects(pipeline, objects, &config, metrics);
 
     let (health, health_service) = tonic_health::server::health_reporter();
     set_health(&health, ServingStatus::NotServing).await;
@@ -90,7 +100,7 @@ pub async fn serve(
             }
         });
     }
-    // The pipeline is built (today: no model to load), so both transports may take traffic.
+    // The pipeline is built and its network (if any) loaded, so both transports may take traffic.
     service.set_ready(true);
     set_health(&health, ServingStatus::Serving).await;
     tracing::info!(%http_addr, %grpc_addr, max_body_bytes = config.max_body_bytes,
