@@ -21,24 +21,19 @@ use std::time::Instant;
 use grasp_core::cloud::PointCloud;
 use grasp_core::cloud::index::PointIndex;
 use grasp_core::math::{Point, Pose, Real, Rotation, UnitVector, Vector, pose_to_row_major};
+use grasp_core::registration::request::{RegistrationModel, UPRIGHT_TILT};
 use grasp_core::registration::{
-    PpfConfig, PpfModel, PreparedScene, RegistrationConfig, ScenePrepConfig, Upright,
-    prepare_scene, register,
+    PreparedScene, RegistrationConfig, ScenePrepConfig, Upright, prepare_scene, register,
 };
 use grasp_core::rng::SplitMix64;
 use grasp_core::scene::generate::{TABLE_HALF_EXTENTS, look_at};
 use grasp_core::scene::render::LabeledCloud;
 use grasp_core::scene::shape::TABLE_LABEL;
-use grasp_core::scene::surface::{sample_surface, thin};
 use grasp_core::scene::{
     Camera, FunctionalKind, FunctionalObject, NoiseLevel, Scene, SceneFrame, Table, render,
 };
 
-/// Model cloud spacing (m): about the 3 mm voxel of the scene side.
-const MODEL_SPACING: Real = 0.003;
 const SUCCESS_ROTATION_DEG: Real = 2.0;
-/// Tilt allowed by the upright prior: a RANSAC table normal is good to a degree or two.
-const UPRIGHT_TILT_DEG: Real = 10.0;
 const SUCCESS_TRANSLATION_M: Real = 0.005;
 
 struct Args {
@@ -67,18 +62,6 @@ fn parse_args() -> Args {
         }
     }
     args
-}
-
-fn model_cloud(object: &FunctionalObject) -> PointCloud {
-    let parts = object.place(&Pose::identity(), 1);
-    let samples = sample_surface(&parts, 400_000, &mut SplitMix64::new(11)).unwrap();
-    let samples = thin(&samples, MODEL_SPACING).unwrap();
-    let (points, normals): (Vec<Point>, Vec<Vector>) =
-        samples.iter().map(|s| (s.point, s.normal)).unzip();
-    PointCloud::new(points)
-        .unwrap()
-        .with_normals(normals)
-        .unwrap()
 }
 
 /// The object alone on the table at a random pose, seen from the benchmark's camera range.
@@ -204,14 +187,15 @@ fn main() {
             continue;
         }
         let object = FunctionalObject::nominal(kind).unwrap();
-        let model_cloud = model_cloud(&object);
+        // The same model `/register` serves (surface sampling + PPF table, timed together).
         let build = Instant::now();
-        let model = PpfModel::build(&model_cloud, &PpfConfig::default()).unwrap();
+        let library_model = RegistrationModel::functional(kind).unwrap();
         let build_ms = build.elapsed().as_secs_f64() * 1e3;
+        let (model, model_cloud) = (&library_model.ppf, &library_model.cloud);
         if let Some(dir) = &args.export {
             write_cloud(
                 &dir.join(format!("{}_model.txt", kind.as_str())),
-                &model_cloud,
+                model_cloud,
             );
         }
         for level in levels {
@@ -234,10 +218,10 @@ fn main() {
                     config.ppf.upright = Some(Upright {
                         model_up: Vector::z_axis(),
                         scene_up: table_up,
-                        max_tilt: UPRIGHT_TILT_DEG.to_radians(),
+                        max_tilt: UPRIGHT_TILT,
                     });
                     let result =
-                        register(&model, &model_cloud, &cloud, &config, &mut rng.fork()).unwrap();
+                        register(model, model_cloud, &cloud, &config, &mut rng.fork()).unwrap();
                     if std::env::var_os("REG_DEBUG").is_some() {
                         let index = PointIndex::new(cloud.points()).unwrap();
                         let fit = |pose: &Pose| {
