@@ -1,4 +1,4 @@
-//! `grasp-cli bench`: sequential `/plan` latency against a running server.
+//! `grasp-cli bench latency`: sequential `/plan` latency against a running server.
 
 use std::fmt::Write as _;
 use std::time::Instant;

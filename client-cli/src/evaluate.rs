@@ -3,7 +3,7 @@
 //! The grasp file is a JSON array of `{pose, width, score}`, or any object with such a `grasps`
 //! array (a `/plan` response as `grasp-cli plan --json` prints it: fields other than pose, width
 //! and score are ignored). The scene file is a `graspd-scene/1` file (its objects and table plane
-//! are sent as the request's scene) or an `/evaluate` scene `{"objects": [...], "table": ...}`.
+//! are sent as the request's scene, its YCB meshes by id) or an `/evaluate` scene `{"objects": [...], "table": ...}`.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -52,7 +52,13 @@ pub fn scene_from(value: &Value) -> Result<EvalScene> {
         .ok_or_else(|| anyhow!("the scene file has no `objects` array"))?
         .iter()
         .map(|o| {
-            json!({"shape": o["shape"], "pose": o["pose"], "label": o["label"], "name": o["name"]})
+            // A library mesh (`{"kind": "ycb", "id": ...}`) is named, not sent: the server
+            // knows it by id (`graspd --ycb-dir`).
+            if o["shape"]["kind"] == "ycb" {
+                json!({"object_id": o["shape"]["id"], "pose": o["pose"], "label": o["label"], "name": o["name"]})
+            } else {
+                json!({"shape": o["shape"], "pose": o["pose"], "label": o["label"], "name": o["name"]})
+            }
         })
         .collect();
     let table: Option<Plane> = match value["table"].get("plane") {

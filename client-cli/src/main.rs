@@ -7,6 +7,7 @@
 mod bench;
 mod evaluate;
 mod output;
+mod quality;
 mod transport;
 
 use std::path::PathBuf;
@@ -29,9 +30,9 @@ struct Cli {
 enum Command {
     /// Plan grasps for a cloud file (.ply, .pcd, or .json: `[[x, y, z], ...]` or `{"points": ...}`).
     Plan(PlanArgs),
-    /// Measure `/plan` (or gRPC `Plan`) latency: sequential requests after a warm-up, reporting
-    /// client-side round-trip percentiles and the server's own pipeline time.
-    Bench(BenchArgs),
+    /// Benchmarks against the running server: `latency` of one cloud, `quality` on a set.
+    #[command(subcommand)]
+    Bench(BenchCommand),
     /// Score grasps (a JSON list, or a `plan --json` output) against a scene file
     /// (`graspd-scene/1`, e.g. examples/scene.json) or a cloud file, with `/evaluate`.
     Evaluate(EvaluateArgs),
@@ -63,6 +64,17 @@ pub struct EvaluateArgs {
     /// Print the response as JSON (the REST shape, whichever transport).
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Measure `/plan` (or gRPC `Plan`) latency: sequential requests after a warm-up, reporting
+    /// client-side round-trip percentiles and the server's own pipeline time.
+    Latency(BenchArgs),
+    /// Plan on every render of a benchmark set, evaluate against its true shapes and ground
+    /// truth, and write the quality report (Table 1, Fig. 8, Fig. 10, Table 2) with plots. The
+    /// server needs the set's YCB meshes: `graspd --ycb-dir DIR`.
+    Quality(quality::QualityArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -109,16 +121,22 @@ pub struct PlanArgs {
 async fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench(args) => match bench::run(&args).await {
-            Ok(report) => {
-                print!("{report}");
-                ExitCode::SUCCESS
+        Command::Bench(bench) => {
+            let result = match bench {
+                BenchCommand::Latency(args) => bench::run(&args).await,
+                BenchCommand::Quality(args) => quality::run(&args).await,
+            };
+            match result {
+                Ok(report) => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::FAILURE
+                }
             }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
+        }
         Command::Evaluate(args) => match evaluate::run(&args).await {
             Ok(response) => {
                 if args.json {

@@ -23,7 +23,8 @@ use crate::scene::{Label, SceneObject};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroundTruthConfig {
-    /// Rays cast at each object for surface samples.
+    /// Surface points sampled on each object: rays are cast until this many hit it, at most
+    /// [`RAYS_PER_SAMPLE`] times as many rays.
     pub samples_per_object: usize,
     /// Approach directions per contact pair, evenly spaced about the closing axis (GraspNet: 12).
     pub rotations: usize,
@@ -44,6 +45,12 @@ impl Default for GroundTruthConfig {
         }
     }
 }
+
+/// Rays cast per wanted surface sample at most. The rays' disc covers the object's bounding
+/// sphere, so a thin or elongated object is hit by a small share of them (measured: 13 of 64
+/// rays on a 5.7 × 17 cm capsule, 5 of 64 on the YCB marbles); counting hits rather than rays
+/// keeps the sample density per object independent of its shape.
+pub const RAYS_PER_SAMPLE: usize = 8;
 
 /// Upper bounds that keep one call's work bounded (≈ 10⁷ closing simulations at most).
 const MAX_SAMPLES: usize = 100_000;
@@ -124,54 +131,90 @@ fn sample_object(
     let center = aabb.center();
     // Every chord of the object is shorter than the box diagonal.
     let reach = 2.0 * aabb.half_extents().norm() + 0.01;
-    for _ in 0..config.samples_per_object {
+    let mut hits = 0;
+    for _ in 0..config.samples_per_object * RAYS_PER_SAMPLE {
+        if hits == config.samples_per_object {
+            break;
+        }
         let Some((p, n)) = surface_sample(object, &center, reach, rng) else {
             continue;
         };
-        // The opposite surface along −n: where the line through p leaves the solid (on a
-        // non-convex mesh the other side of the wall through p, not the far side of the object).
-        let Some((width, n_far)) = object.shape.exit(&object.pose, &p, &-n, reach) else {
-            continue;
-        };
-        let q = p - n * width;
-        if width < 1e-3 || width >= max_width {
-            continue;
+        hits += 1;
+        for (q, n_far) in opposites(object, &p, &n, reach) {
+            let width = (q - p).norm();
+            if width < 1e-3 || width >= max_width {
+                continue;
+            }
+            let contacts = [(p, n), (q, n_far)].map(|(point, normal)| Contact {
+                point,
+                normal: UnitVector::new_normalize(normal),
+                object: Some(object.label),
+            });
+            if !force_closure::holds(&contacts, config.friction) {
+                continue;
+            }
+            try_pair(evaluator, object, config, rng, (p, q), width, out)?;
         }
-        let contacts = [p, q].map(|point| Contact {
-            point,
-            normal: UnitVector::new_normalize(if point == p { n } else { n_far }),
-            object: Some(object.label),
-        });
-        if !force_closure::holds(&contacts, config.friction) {
-            continue;
+    }
+    Ok(())
+}
+
+/// The surface points opposite `p` along −n, with their outward normals: where the line leaves
+/// the solid (on a non-convex mesh the other side of the wall through p: a cup's wall) and, when
+/// different, the far side of the whole object along the line (across the cup), which the
+/// jaws also close on.
+fn opposites(object: &SceneObject, p: &Point, n: &Vector, reach: Real) -> Vec<(Point, Vector)> {
+    let mut out = Vec::with_capacity(2);
+    if let Some((t, n_exit)) = object.shape.exit(&object.pose, p, &-n, reach) {
+        out.push((p - n * t, n_exit));
+    }
+    let from_far_side = Ray::new(p - n * reach, *n);
+    if let Some((t, n_far)) = object.shape.cast_ray(&object.pose, &from_far_side, reach) {
+        let q = from_far_side.point_at(t);
+        if out.iter().all(|(e, _)| (e - q).norm() > 1e-4) && (q - p).norm() > 1e-4 {
+            out.push((q, n_far));
         }
-        let closing = UnitVector::new_normalize(q - p);
-        let reference = UnitVector::new_normalize(any_perpendicular(&closing));
-        let phase = rng.range(0.0, TAU);
-        let mid = na::center(&p, &q);
-        for r in 0..config.rotations {
-            let angle = phase + TAU * r as Real / config.rotations as Real;
-            let approach = Rotation::from_axis_angle(&closing, angle) * reference.into_inner();
-            let y = approach.cross(&closing);
-            let rotation = Rotation::from_matrix(&na::Matrix3::from_columns(&[
-                closing.into_inner(),
-                y,
-                approach,
-            ]));
-            for &depth in &config.depths {
-                let grasp = Grasp {
-                    pose: Pose::from_parts((mid.coords + approach * depth).into(), rotation),
-                    width,
-                    score: 1.0,
-                };
-                let v = evaluator.evaluate(&grasp)?;
-                if v.success && v.object == Some(object.label) {
-                    out.push(GroundTruthGrasp {
-                        grasp,
-                        object_label: object.label,
-                        quality_mu: v.quality_mu.unwrap_or(config.friction),
-                    });
-                }
+    }
+    out
+}
+
+/// The grasps of one antipodal pair the closing simulation accepts: `rotations` approaches
+/// about the closing axis at each depth.
+fn try_pair(
+    evaluator: &Evaluator,
+    object: &SceneObject,
+    config: &GroundTruthConfig,
+    rng: &mut SplitMix64,
+    (p, q): (Point, Point),
+    width: Real,
+    out: &mut Vec<GroundTruthGrasp>,
+) -> Result<()> {
+    let closing = UnitVector::new_normalize(q - p);
+    let reference = UnitVector::new_normalize(any_perpendicular(&closing));
+    let phase = rng.range(0.0, TAU);
+    let mid = na::center(&p, &q);
+    for r in 0..config.rotations {
+        let angle = phase + TAU * r as Real / config.rotations as Real;
+        let approach = Rotation::from_axis_angle(&closing, angle) * reference.into_inner();
+        let y = approach.cross(&closing);
+        let rotation = Rotation::from_matrix(&na::Matrix3::from_columns(&[
+            closing.into_inner(),
+            y,
+            approach,
+        ]));
+        for &depth in &config.depths {
+            let grasp = Grasp {
+                pose: Pose::from_parts((mid.coords + approach * depth).into(), rotation),
+                width,
+                score: 1.0,
+            };
+            let v = evaluator.evaluate(&grasp)?;
+            if v.success && v.object == Some(object.label) {
+                out.push(GroundTruthGrasp {
+                    grasp,
+                    object_label: object.label,
+                    quality_mu: v.quality_mu.unwrap_or(config.friction),
+                });
             }
         }
     }

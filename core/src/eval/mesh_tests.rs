@@ -201,7 +201,40 @@ fn channel_ground_truth_holds_single_walls() {
                 .shape
                 .as_shape()
                 .distance_to_point(&Pose::identity(), &p, false);
-            assert!(d < 1e-6, "{p:?} is {d} off the surface");
+            // 0.1 mm: a tenth of the closing step. Contacts found at an edge of the channel
+            // (pairs across the whole object, sampled since the far-side chord was added) sit
+            // ~1e-5 m off the surface; face contacts are exact.
+            assert!(d < 1e-4, "{p:?} is {d} off the surface");
         }
     }
+}
+
+/// A channel narrower than the opening is also held across both walls (a cup across its
+/// diameter): the sampler pairs an outer-wall point with the far side of the whole object, not
+/// only with the other side of its own wall.
+#[test]
+fn channel_ground_truth_holds_the_whole_channel_when_it_fits() {
+    let (a, t) = (0.03, 0.006);
+    let s = scene(vec![object(
+        1,
+        u_channel(a, t, 0.05, 0.03),
+        Pose::identity(),
+    )]);
+    let e = evaluator(&s);
+    let config = GroundTruthConfig {
+        samples_per_object: 200,
+        ..GroundTruthConfig::default()
+    };
+    let gt = ground_truth::sample(&e, &config, 2).unwrap();
+    let across = gt
+        .iter()
+        .filter(|g| (g.grasp.width - 2.0 * a).abs() < 1e-3)
+        .count();
+    assert!(
+        across >= 10,
+        "{across} grasps across the channel of {}",
+        gt.len()
+    );
+    // Across one wall, the opened inner finger (4.25 cm in) would hit the other wall.
+    assert!(gt.iter().all(|g| g.grasp.width > t + 1e-6));
 }

@@ -224,6 +224,8 @@ pub fn encode_png16(
     let mut encoder = png::Encoder::new(&mut out, width, height);
     encoder.set_color(png::ColorType::Grayscale);
     encoder.set_depth(png::BitDepth::Sixteen);
+    // Noisy depth compresses poorly: the strongest setting, for files that get committed.
+    encoder.set_compression(png::Compression::High);
     let internal = |e: png::EncodingError| Error::Internal(format!("png encoding failed: {e}"));
     let mut writer = encoder.write_header().map_err(internal)?;
     writer.write_image_data(&samples).map_err(internal)?;
