@@ -2,7 +2,11 @@
 //!
 //! `cargo run -p grasp-core --release --example make_training_data -- --out /work/data/train-v1
 //!  --scenes N --seed S --shard-size M [--views V] [--threads T] [--num-points 1024]
-//!  [--gt-samples K] [--objects primitives]`
+//!  [--gt-samples K] [--objects primitives|ycb-train|mixed]`
+//!
+//! `ycb-train` and `mixed` (each object a YCB TRAIN mesh with probability 1/2, else a primitive)
+//! need the meshes: `export GRASPD_YCB_DIR="$(tools/ycb/setup.sh | tail -n 1)"`. Only the TRAIN
+//! split is loaded (`YcbLibrary::load(dir, Split::Train)` refuses TEST objects by name).
 //!
 //! For each scene seed S, S+1, …, S+N−1 (S ≥ [`MIN_TRAIN_SEED`]: the benchmark's TEST scenes use
 //! seeds below it, so training never sees a test scene): generate the scene, sample its
@@ -13,6 +17,10 @@
 //! and labeled. Re-rendering reuses the ground truth, the expensive part.
 //!
 //! Deterministic from the arguments (any `--threads`): scenes are written in seed order.
+//!
+//! `--gt-samples` (default 128) counts surface points per object (ray hits; see
+//! `GroundTruthConfig::samples_per_object`). Data written before that change counted rays, ~5
+//! rays per hit on the primitives: /work/data/train-v1's 512 rays were ≈ 100 hits.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -32,7 +40,9 @@ use grasp_core::network::{
 use grasp_core::pipeline::{PreprocessConfig, PreprocessInput, Timings, preprocess};
 use grasp_core::rng::SplitMix64;
 use grasp_core::scene::generate::draw_camera_pose;
-use grasp_core::scene::{Camera, GeneratorConfig, NoiseLevel, Scene, generate, render};
+use grasp_core::scene::{
+    Camera, GeneratorConfig, NoiseLevel, Scene, Split, YcbLibrary, generate_with, render,
+};
 
 /// Training scene seeds start here; the benchmark's TEST scenes are below (contract rule).
 const MIN_TRAIN_SEED: u64 = 1_000_000;
@@ -46,28 +56,42 @@ const LEVELS: [NoiseLevel; 3] = [
     NoiseLevel::HighLight,
 ];
 
-/// Where the objects come from. YCB TRAIN-split meshes (../shared/ycb_split.json) are added by
-/// the scene generator's mesh support; TEST ids must never be used here.
+/// Where the objects come from: TRAIN-split YCB meshes only (data/ycb_split.json).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum ObjectSource {
     Primitives,
+    YcbTrain,
+    Mixed,
 }
 
 impl ObjectSource {
     fn parse(s: &str) -> Result<Self, String> {
         match s {
             "primitives" => Ok(Self::Primitives),
-            "ycb-train" => Err("--objects ycb-train needs the scene generator's YCB mesh \
-                                support (TRAIN split only), which this build does not have yet"
-                .into()),
+            "ycb-train" => Ok(Self::YcbTrain),
+            "mixed" => Ok(Self::Mixed),
             other => Err(format!(
-                "unknown --objects `{other}` (primitives | ycb-train)"
+                "unknown --objects `{other}` (primitives | ycb-train | mixed)"
             )),
         }
     }
     fn as_str(self) -> &'static str {
         match self {
             Self::Primitives => "primitives",
+            Self::YcbTrain => "ycb-train",
+            Self::Mixed => "mixed",
+        }
+    }
+
+    fn generator_source(self) -> grasp_core::scene::ObjectSource {
+        use grasp_core::scene::ObjectSource as Source;
+        match self {
+            Self::Primitives => Source::Primitives,
+            Self::YcbTrain => Source::Ycb(Split::Train),
+            Self::Mixed => Source::Mixed {
+                split: Split::Train,
+                ycb_fraction: 0.5,
+            },
         }
     }
 }
@@ -83,6 +107,8 @@ struct Args {
     num_points: usize,
     gt_samples: usize,
     objects: ObjectSource,
+    /// The TRAIN meshes, loaded once when `objects` needs them.
+    ycb: Option<std::sync::Arc<YcbLibrary>>,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -94,8 +120,9 @@ fn parse_args() -> Result<Args, String> {
         views: 4,
         threads: 1,
         num_points: 1024,
-        gt_samples: 512,
+        gt_samples: 128,
         objects: ObjectSource::Primitives,
+        ycb: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -116,6 +143,12 @@ fn parse_args() -> Result<Args, String> {
             "--objects" => args.objects = ObjectSource::parse(&value)?,
             other => return Err(format!("unknown argument `{other}`")),
         }
+    }
+    if args.objects != ObjectSource::Primitives {
+        let dir = grasp_core::scene::ycb::dir_from_env()
+            .ok_or("--objects ycb-train and mixed need GRASPD_YCB_DIR (tools/ycb/setup.sh)")?;
+        let library = YcbLibrary::load(&dir, Split::Train).map_err(|e| e.to_string())?;
+        args.ycb = Some(std::sync::Arc::new(library));
     }
     if args.out.as_os_str().is_empty() || args.scenes == 0 {
         return Err("--out DIR and --scenes N (> 0) are required".into());
@@ -148,11 +181,12 @@ struct SceneResult {
 }
 
 fn process_scene(args: &Args, seed: u64) -> grasp_core::Result<SceneResult> {
-    let generator = GeneratorConfig::default();
-    let gripper = GripperGeometry::default();
-    let scene = match args.objects {
-        ObjectSource::Primitives => generate(seed, &generator)?,
+    let generator = GeneratorConfig {
+        source: args.objects.generator_source(),
+        ..GeneratorConfig::default()
     };
+    let gripper = GripperGeometry::default();
+    let scene = generate_with(seed, &generator, args.ycb.as_deref())?;
     let start = Instant::now();
     let evaluator = Evaluator::new(&scene, gripper, EvalConfig::default())?;
     let gt_config = GroundTruthConfig {
