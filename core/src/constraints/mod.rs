@@ -3,4 +3,5 @@
 
 pub mod scene;
 pub mod task;
+pub mod task_part;
 pub mod visibility;

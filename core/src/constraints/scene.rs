@@ -115,6 +115,26 @@ pub fn filter(
     candidates: &[Grasp],
     rejections: &mut Rejections,
 ) -> Vec<Accepted> {
+    verdicts(view, gripper, config, candidates)
+        .into_iter()
+        .filter_map(|verdict| match verdict {
+            Ok(a) => Some(a),
+            Err(reason) => {
+                rejections.add(reason);
+                None
+            }
+        })
+        .collect()
+}
+
+/// [`filter`]'s verdict for each candidate, in the order of the input (for callers that need to
+/// know which candidate failed, e.g. `/plan`'s `return_rejected`).
+pub fn verdicts(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    candidates: &[Grasp],
+) -> Vec<Result<Accepted, RejectReason>> {
     let (center, radius) = gripper.bounding_ball(config.clearance);
     // Consecutive candidates (one contact's rotations and depths) lie close together: one query
     // of a slightly larger ball serves every candidate whose own ball it contains.
@@ -134,10 +154,7 @@ pub fn filter(
             let neighbors = cache.as_ref().map_or(&[][..], |(_, n)| n.as_slice());
             check_points(view, gripper, config, grasp, neighbors)
         });
-        match verdict {
-            Ok(a) => out.push(a),
-            Err(reason) => rejections.add(reason),
-        }
+        out.push(verdict);
     }
     out
 }

@@ -1,5 +1,6 @@
 //! The `/plan` pipeline: request and response domain types and the stage sequence
-//! decode → sanitize → crop → voxel → table → normals → sample → candidates → scene filter → rank (with the robot check).
+//! decode → sanitize → crop → voxel → table → normals → sample → [task frame: request or
+//! registration] → candidates → scene filter → [task filter] → rank (with the robot check).
 //!
 //! Both transports (REST and gRPC) convert their wire types into [`PlanRequest`] and call
 //! [`Pipeline::plan`]; nothing else in the workspace plans grasps.
@@ -9,8 +10,13 @@ mod preprocess;
 mod request;
 mod response;
 mod robot;
+mod task;
+mod task_locate;
+mod task_stage;
+#[cfg(test)]
+mod task_tests;
 
-pub use plan::Pipeline;
+pub use plan::{Pipeline, PlanSwitches};
 pub use preprocess::{ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
 pub use request::{Limits, PlanRequest, PlannerKind, TaskKind};
 pub use response::{
@@ -19,4 +25,11 @@ pub use response::{
 pub use robot::{
     MAX_TCP_OFFSET, MAX_TRAJECTORY_RATE_BUDGET, RobotPlan, RobotRequest, default_camera_to_base,
     plan_grasp,
+};
+pub use task::{PlanTask, TaskParams, resolve_task, task_frame};
+pub use task_locate::{MIN_PART_FITNESS, MIN_REGISTRATION_FITNESS, functional_group, locate_task};
+pub use task_stage::{
+    FOCUS_RADIUS, FrameSource, MAX_REJECTED_PER_REASON, ObjectRegistration, RejectedGrasp,
+    RejectedLog, TaskGeometry, TaskReport, focus_samples, reject_reason, task_axes, task_filter,
+    task_score,
 };

@@ -2,23 +2,25 @@
 
 use std::sync::Arc;
 
-use crate::constraints::scene::{self, SceneConfig};
+use crate::constraints::scene::{self, Accepted, Contact, SceneConfig};
 use crate::constraints::visibility::{self, VisibilityMap};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::network::{self, IndexingConfig, NetworkInput, NetworkModel, decode::DecodeConfig};
 use crate::pipeline::preprocess::{
     ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess,
 };
 use crate::pipeline::{
     Limits, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, PlannerKind, RejectReason,
-    Rejections, TaskKind, Timings, plan_grasp,
+    RejectedLog, Rejections, Timings, focus_samples, locate_task, plan_grasp, resolve_task,
+    task_axes, task_filter,
 };
-use crate::planner::{GeometricConfig, SceneView, generate_candidates};
+use crate::planner::{GeometricConfig, SceneView, generate_candidates, generate_with_axes};
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
+use crate::registration::ModelLibrary;
 use crate::rng::SplitMix64;
 
 /// The planning pipeline with its configuration and, when loaded, its network.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Pipeline {
     limits: Limits,
     preprocess: PreprocessConfig,
@@ -26,6 +28,71 @@ pub struct Pipeline {
     network: Option<Arc<NetworkModel>>,
     indexing: IndexingConfig,
     decode: DecodeConfig,
+    /// The object models functional tasks register (shared with `/register`).
+    models: Arc<ModelLibrary>,
+}
+
+impl Default for Pipeline {
+    fn default() -> Self {
+        Self {
+            limits: Limits::default(),
+            preprocess: PreprocessConfig::default(),
+            geometric: GeometricConfig::default(),
+            network: None,
+            indexing: IndexingConfig::default(),
+            decode: DecodeConfig::default(),
+            models: Arc::new(ModelLibrary::functional()),
+        }
+    }
+}
+
+/// Which filters of the dual-constraint selection run (the three arms of the paper's Fig. 9:
+/// candidates alone, + scene constraints, + task constraints), and whether the robot check does.
+/// `/plan` runs everything ([`PlanSwitches::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlanSwitches {
+    /// Eq. 2.12. Off: every candidate goes on, with its own score, and the task filter's part
+    /// test uses the TCP origin for both contacts.
+    pub scene_constraints: bool,
+    /// Eq. 2.13 and the task term of the score. Off: functional grasps are still assessed (each
+    /// returned grasp carries its [`crate::constraints::task::TaskAssessment`]) but not
+    /// filtered or rescored, and an untrusted registration does not stop the plan.
+    pub task_constraints: bool,
+    /// UR5 reachability, joints and energy of each returned grasp.
+    pub robot: bool,
+    /// For a functional task with a registered part, the geometric planner samples its contacts
+    /// around the functional part ([`crate::pipeline::focus_samples`]); only with the task
+    /// constraints on (the other arms see the whole scene, as the paper's network does).
+    pub focus_sampling: bool,
+}
+
+impl Default for PlanSwitches {
+    fn default() -> Self {
+        Self {
+            scene_constraints: true,
+            task_constraints: true,
+            robot: true,
+            focus_sampling: true,
+        }
+    }
+}
+
+/// The contacts of a candidate the scene filter did not check: none computed (`points: 0`),
+/// placed at the TCP origin.
+fn unchecked(grasp: &crate::grasp::Grasp) -> Accepted {
+    let contact = Contact {
+        point: grasp.position(),
+        normal: crate::math::UnitVector::new_normalize(grasp.closing()),
+        cone_angle: 0.0,
+        points: 0,
+        observed: false,
+    };
+    Accepted {
+        grasp: *grasp,
+        quality: 1.0,
+        score: grasp.score.clamp(0.0, 1.0),
+        contacts: [contact; 2],
+    }
 }
 
 /// The geometric planner's identity in responses.
@@ -51,6 +118,16 @@ impl Pipeline {
         }
     }
 
+    /// Registers functional tasks' models from `models` (a server shares one library between
+    /// `/plan` and `/register`).
+    pub fn with_models(self, models: Arc<ModelLibrary>) -> Self {
+        Self { models, ..self }
+    }
+
+    pub fn models(&self) -> &Arc<ModelLibrary> {
+        &self.models
+    }
+
     pub fn network(&self) -> Option<&Arc<NetworkModel>> {
         self.network.as_ref()
     }
@@ -65,16 +142,19 @@ impl Pipeline {
         self.network.is_some()
     }
 
+    /// `/plan`: every filter and the robot check on.
     pub fn plan(&self, request: &PlanRequest) -> Result<PlanResponse> {
+        self.plan_with(request, &PlanSwitches::default())
+    }
+
+    /// The pipeline with the filters chosen by `switches` (the Fig. 9 benchmark's arms).
+    pub fn plan_with(
+        &self,
+        request: &PlanRequest,
+        switches: &PlanSwitches,
+    ) -> Result<PlanResponse> {
         request.validate(&self.limits)?;
-        if request.task != TaskKind::Pick {
-            return Err(Error::Unsupported {
-                what: format!("task `{}`", request.task),
-                reason: "functional tasks need the task constraints of eq. 2.13, which this \
-                         server version does not have yet; use `pick`"
-                    .into(),
-            });
-        }
+        let task = resolve_task(request.task, &request.task_params)?;
         let network = match request.planner {
             PlannerKind::Network => self.network.as_deref(),
             PlannerKind::Geometric => None,
@@ -98,17 +178,31 @@ impl Pipeline {
         } = preprocess(raw, &self.preprocess, &input, &mut rng, &mut timings)?;
 
         let model = self.model_info(network, fallback);
+        let mut response = PlanResponse {
+            grasps: Vec::new(),
+            rejected: Rejections::default(),
+            candidates: 0,
+            cloud: stats,
+            table,
+            timings: Timings::default(),
+            model,
+            task: None,
+            rejected_grasps: Vec::new(),
+        };
         let Some(view_objects) = objects else {
             // Nothing stands on the table: a valid scene with no grasp, not an error.
-            return Ok(PlanResponse {
-                grasps: Vec::new(),
-                rejected: Rejections::default(),
-                candidates: 0,
-                cloud: stats,
-                table,
-                timings,
-                model,
+            response.task = task.map(|t| crate::pipeline::TaskReport {
+                kind: t.kind,
+                frame: t.frame,
+                source: t.frame.map(|_| crate::pipeline::FrameSource::Request),
+                registration: None,
+                unresolved: t
+                    .frame
+                    .is_none()
+                    .then(|| "nothing stands on the table to register the model in".into()),
             });
+            response.timings = timings;
+            return Ok(response);
         };
 
         let ObjectCloud {
@@ -116,14 +210,45 @@ impl Pipeline {
             index,
             samples,
         } = &view_objects;
+        let geometry = match &task {
+            None => None,
+            Some(task) => {
+                let (report, geometry) = locate_task(
+                    task,
+                    &self.models,
+                    objects,
+                    table,
+                    viewpoint,
+                    &mut rng,
+                    &mut timings,
+                )?;
+                let unresolved = geometry.is_none();
+                response.task = Some(report);
+                if unresolved && switches.task_constraints {
+                    // No trusted task frame: no grasp can be shown to serve the task.
+                    response.timings = timings;
+                    return Ok(response);
+                }
+                geometry
+            }
+        };
+        let focused = match (&geometry, network) {
+            (Some(g), None) if switches.task_constraints && switches.focus_sampling => timings
+                .measure("task_focus", || {
+                    focus_samples(g, objects.points(), request.num_points, &mut rng)
+                })?,
+            _ => None,
+        };
         let visibility = timings.measure("visibility", || {
             VisibilityMap::new(objects.points(), &viewpoint, visibility::DEFAULT_CELL)
         });
+        let samples = focused.as_deref().unwrap_or(samples);
         let view = SceneView::new(objects, index, samples, viewpoint)?
             .with_table(table)
             .with_obstacles(&request.obstacles)
             .with_visibility(visibility.as_ref());
         let mut rejected = Rejections::default();
+        let mut log = RejectedLog::new(request.return_rejected);
         let geometric = GeometricConfig {
             clearance: request.clearance,
             ..self.geometric.clone()
@@ -139,7 +264,28 @@ impl Pipeline {
                 })
             }
             None => timings.measure("candidates", || {
-                generate_candidates(&view, &request.gripper, &geometric, &mut rng, &mut rejected)
+                let mut out = generate_candidates(
+                    &view,
+                    &request.gripper,
+                    &geometric,
+                    &mut rng,
+                    &mut rejected,
+                );
+                // A functional plan adds the hands whose closing axis the task needs, on the
+                // focused contacts (or on the scene's when the frame came without parts).
+                if let (Some(g), true) = (&geometry, switches.task_constraints) {
+                    let contacts = focused.as_deref().unwrap_or(view.samples());
+                    let axes = task_axes(g, contacts, view.normals());
+                    out.extend(generate_with_axes(
+                        &view,
+                        &request.gripper,
+                        &geometric,
+                        &axes,
+                        &mut rng,
+                        &mut rejected,
+                    ));
+                }
+                out
             }),
         };
         let generated = candidates.len() + rejected.total();
@@ -148,15 +294,36 @@ impl Pipeline {
             clearance: request.clearance,
             ..SceneConfig::default()
         };
-        let accepted = timings.measure("scene_filter", || {
-            scene::filter(
-                &view,
-                &request.gripper,
-                &scene_config,
-                &candidates,
-                &mut rejected,
-            )
-        });
+        let accepted = if switches.scene_constraints {
+            timings.measure("scene_filter", || {
+                let verdicts = scene::verdicts(&view, &request.gripper, &scene_config, &candidates);
+                let mut accepted = Vec::new();
+                for (grasp, verdict) in candidates.iter().zip(verdicts) {
+                    match verdict {
+                        Ok(a) => accepted.push(a),
+                        Err(reason) => {
+                            rejected.add(reason);
+                            log.push(grasp, reason);
+                        }
+                    }
+                }
+                accepted
+            })
+        } else {
+            candidates.iter().map(unchecked).collect()
+        };
+        let accepted = match (&geometry, switches.task_constraints) {
+            (Some(g), true) => timings.measure("task_filter", || {
+                task_filter(
+                    g,
+                    accepted,
+                    switches.scene_constraints,
+                    &mut rejected,
+                    &mut log,
+                )
+            }),
+            _ => accepted,
+        };
         // The robot check runs inside the ranking, lazily in rank order (see `rank_with`): its
         // time is reported under its own stage and taken out of the ranking's.
         let arm = request.robot.model();
@@ -174,11 +341,14 @@ impl Pipeline {
                 &mut rejected,
                 RejectReason::Unreachable,
                 |a| {
+                    if !switches.robot {
+                        return Some(None);
+                    }
                     let start = std::time::Instant::now();
                     let plan = plan_grasp(&request.robot, &arm, &a.grasp.pose);
                     robot_ms += start.elapsed().as_secs_f64() * 1e3;
                     match plan {
-                        Ok(plan) => plan,
+                        Ok(plan) => plan.map(Some),
                         Err(e) => {
                             robot_error.get_or_insert(e);
                             None
@@ -198,33 +368,33 @@ impl Pipeline {
                 &mut ranked,
                 ENERGY_TIE_TOLERANCE,
                 |(a, _)| a.score,
-                |(_, robot)| robot.energy_j,
+                |(_, robot)| robot.as_ref().map_or(0.0, |r| r.energy_j),
             );
         }
 
-        let grasps = ranked
+        response.grasps = ranked
             .into_iter()
             .map(|(a, robot)| {
+                let contacts = switches
+                    .scene_constraints
+                    .then(|| a.contacts.map(|c| c.point));
                 let grasp = crate::grasp::Grasp {
                     score: a.score,
                     ..a.grasp
                 };
                 PlannedGrasp {
                     base_point: grasp.base_point(&request.gripper),
+                    task: geometry.as_ref().map(|g| g.assess(&a.grasp, contacts)),
                     grasp,
-                    robot: Some(robot),
+                    robot,
                 }
             })
             .collect();
-        Ok(PlanResponse {
-            grasps,
-            rejected,
-            candidates: generated,
-            cloud: stats,
-            table,
-            timings,
-            model,
-        })
+        response.rejected = rejected;
+        response.candidates = generated;
+        response.timings = timings;
+        response.rejected_grasps = log.into_grasps();
+        Ok(response)
     }
 
     fn model_info(&self, network: Option<&NetworkModel>, fallback: bool) -> ModelInfo {

@@ -8,10 +8,10 @@ use crate::error::{Error, Result};
 use crate::geometry::{Aabb, OrientedBox, Plane};
 use crate::gripper::GripperGeometry;
 use crate::math::{Point, Real};
-use crate::pipeline::{MAX_TRAJECTORY_RATE_BUDGET, RobotRequest};
+use crate::pipeline::{MAX_TRAJECTORY_RATE_BUDGET, RobotRequest, TaskParams, resolve_task};
 
-/// What the grasp is for. Only `pick` is planned today; the functional tasks need the task
-/// constraints of eq. 2.13 and are refused with a clear error until they exist.
+/// What the grasp is for: `pick` (any stable grasp) or a task whose constraints (eq. 2.13) the
+/// grasp must also meet ([`crate::pipeline::TaskParams`], [`crate::pipeline::resolve_task`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum TaskKind {
     Pick,
@@ -105,6 +105,8 @@ fn names<const N: usize>(list: [&str; N]) -> String {
 pub struct PlanRequest {
     pub cloud: CloudInput,
     pub task: TaskKind,
+    /// The task's parameters beyond its kind (all unset for `pick`).
+    pub task_params: TaskParams,
     /// How many grasps to return at most (1..=[`Limits::max_grasps`]).
     pub max_grasps: usize,
     pub planner: PlannerKind,
@@ -129,6 +131,9 @@ pub struct PlanRequest {
     /// [`crate::ranking::ENERGY_TIE_TOLERANCE`] of each other, lower energy (eq. 3.2) first
     /// (the rule: [`crate::ranking::prefer_low_energy`]). Default off: score order.
     pub prefer_low_energy: bool,
+    /// Return the rejected candidates (pose, width, reason), at most
+    /// [`crate::pipeline::MAX_REJECTED_PER_REASON`] per reason; default off.
+    pub return_rejected: bool,
 }
 
 impl PlanRequest {
@@ -137,6 +142,7 @@ impl PlanRequest {
         Self {
             cloud,
             task: TaskKind::Pick,
+            task_params: TaskParams::default(),
             max_grasps: 10,
             planner: PlannerKind::Network,
             num_points: 1024,
@@ -149,6 +155,7 @@ impl PlanRequest {
             clearance: 0.005,
             robot: RobotRequest::default(),
             prefer_low_energy: false,
+            return_rejected: false,
         }
     }
 
@@ -192,6 +199,7 @@ impl PlanRequest {
             return Err(Error::invalid("viewpoint", "must be finite"));
         }
         self.robot.validate()?;
+        resolve_task(self.task, &self.task_params)?;
         if let Some(rate) = self.robot.trajectory_rate_hz {
             let load = rate * self.max_grasps as Real;
             if load > MAX_TRAJECTORY_RATE_BUDGET {

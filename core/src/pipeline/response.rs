@@ -3,10 +3,11 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+use crate::constraints::task::TaskAssessment;
 use crate::geometry::Plane;
 use crate::grasp::Grasp;
 use crate::math::{Point, Real};
-use crate::pipeline::RobotPlan;
+use crate::pipeline::{RejectedGrasp, RobotPlan, TaskReport};
 
 /// Why a candidate was not returned. Every candidate that is dropped is counted under one reason.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -28,6 +29,13 @@ pub enum RejectReason {
     ContactNormal,
     /// The contacts are outside the friction cone of the closing direction.
     NotAntipodal,
+    /// The grasp's force direction is θ_max or more from the task's (eq. 2.13).
+    TaskDirection,
+    /// The torque about the task's rotation axis, τ = F·R, is below τ_min (eq. 2.13).
+    TaskTorque,
+    /// The grasp does not hold the registered model's functional part (the lever, the bar,
+    /// the handle).
+    TaskPart,
     /// A near-duplicate of a better grasp (non-maximum suppression).
     Duplicate,
     /// The UR5 cannot put its TCP on the grasp or on its pre-grasp (out of reach or outside the
@@ -38,7 +46,7 @@ pub enum RejectReason {
 }
 
 impl RejectReason {
-    pub const ALL: [RejectReason; 11] = [
+    pub const ALL: [RejectReason; 14] = [
         RejectReason::CollisionCloud,
         RejectReason::CollisionTable,
         RejectReason::CollisionObstacle,
@@ -47,6 +55,9 @@ impl RejectReason {
         RejectReason::TooWide,
         RejectReason::ContactNormal,
         RejectReason::NotAntipodal,
+        RejectReason::TaskDirection,
+        RejectReason::TaskTorque,
+        RejectReason::TaskPart,
         RejectReason::Duplicate,
         RejectReason::Unreachable,
         RejectReason::BelowTopK,
@@ -62,6 +73,9 @@ impl RejectReason {
             RejectReason::TooWide => "too_wide",
             RejectReason::ContactNormal => "contact_normal",
             RejectReason::NotAntipodal => "not_antipodal",
+            RejectReason::TaskDirection => "task_direction",
+            RejectReason::TaskTorque => "task_torque",
+            RejectReason::TaskPart => "task_part",
             RejectReason::Duplicate => "duplicate",
             RejectReason::Unreachable => "unreachable",
             RejectReason::BelowTopK => "below_top_k",
@@ -175,6 +189,9 @@ pub struct PlannedGrasp {
     /// The UR5's joint solution, energy and duration for this grasp; `None` only where no robot
     /// check ran.
     pub robot: Option<RobotPlan>,
+    /// How the grasp meets the task (eq. 2.13); `None` for `pick` or where no task frame was
+    /// placed.
+    pub task: Option<TaskAssessment>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -189,4 +206,8 @@ pub struct PlanResponse {
     pub table: Option<Plane>,
     pub timings: Timings,
     pub model: ModelInfo,
+    /// The task frame used and where it came from; `None` for `pick`.
+    pub task: Option<TaskReport>,
+    /// Rejected candidates with their reasons, when the request asked (`return_rejected`).
+    pub rejected_grasps: Vec<RejectedGrasp>,
 }

@@ -80,8 +80,27 @@ pub fn generate_candidates(
     rejections: &mut Rejections,
 ) -> Vec<Grasp> {
     let contacts = choose_contacts(view.samples(), config.max_contacts, rng);
-    let points = view.points();
     let normals = view.normals();
+    let axes: Vec<(usize, UnitVector)> = contacts
+        .iter()
+        .map(|&i| (i, UnitVector::new_normalize(normals[i])))
+        .collect();
+    generate_with_axes(view, gripper, config, &axes, rng, rejections)
+}
+
+/// [`generate_candidates`] on given (contact index, closing axis) pairs instead of the sampled
+/// contacts and their normals: a caller that knows the closing axis it needs (a task's required
+/// force direction, `pipeline::task_stage`) builds the hands about that axis. Draws one jitter
+/// per pair from `rng`.
+pub fn generate_with_axes(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &GeometricConfig,
+    contacts: &[(usize, UnitVector)],
+    rng: &mut SplitMix64,
+    rejections: &mut Rejections,
+) -> Vec<Grasp> {
+    let points = view.points();
     let depths: Vec<Real> = config
         .depths
         .iter()
@@ -111,10 +130,9 @@ pub fn generate_candidates(
     let mut local: Vec<Local> = Vec::new();
     let mut slab: Vec<(Real, Real)> = Vec::new();
     let mut xs: Vec<Real> = Vec::new();
-    for &i in &contacts {
+    for &(i, x) in contacts {
         let jitter = config.angle_jitter * (rng.uniform() - 0.5);
         let p = points[i];
-        let x = UnitVector::new_normalize(normals[i]);
         let ray = p - view.viewpoint;
         let ray = if ray.norm() > 1e-9 {
             ray.normalize()

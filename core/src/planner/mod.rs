@@ -2,7 +2,7 @@
 
 pub mod geometric;
 
-pub use geometric::{GeometricConfig, generate_candidates};
+pub use geometric::{GeometricConfig, generate_candidates, generate_with_axes};
 
 use crate::cloud::PointCloud;
 use crate::cloud::index::PointIndex;

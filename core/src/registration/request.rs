@@ -37,6 +37,12 @@ pub struct RegistrationModel {
     /// The model axis that points up when the object stands on its support plane.
     pub up: Option<UnitVector>,
     pub task: Option<TaskFrame>,
+    /// The functional object the model was sampled from, in the model frame: its parts and
+    /// which of them are functional (the task filter's part labels).
+    pub object: Option<FunctionalObject>,
+    /// For each point of `cloud`, the index of the `object` part it lies on (empty without an
+    /// object).
+    pub part_of: Vec<usize>,
 }
 
 impl RegistrationModel {
@@ -49,6 +55,8 @@ impl RegistrationModel {
             ppf,
             up: None,
             task: None,
+            object: None,
+            part_of: Vec::new(),
         })
     }
 
@@ -65,6 +73,8 @@ impl RegistrationModel {
         let mut model = Self::new(kind.as_str(), cloud)?;
         model.up = Some(Vector::z_axis());
         model.task = Some(object.task);
+        model.object = Some(object);
+        model.part_of = samples.iter().map(|s| s.object).collect();
         Ok(model)
     }
 

@@ -258,7 +258,17 @@ impl Scene {
 }
 
 fn object_dto(o: &SceneObject) -> ObjectDto {
-    let shape = match &o.shape {
+    ObjectDto {
+        label: o.label,
+        name: o.name.clone(),
+        shape: shape_dto(&o.shape),
+        pose: pose_to_row_major(&o.pose),
+    }
+}
+
+/// A shape in the form scene files (and object model files) write it.
+pub(crate) fn shape_dto(shape: &ObjectShape) -> ShapeDto {
+    match shape {
         ObjectShape::Box(c) => ShapeDto::Box {
             half_extents: c.half_extents.into(),
         },
@@ -278,12 +288,6 @@ fn object_dto(o: &SceneObject) -> ObjectDto {
                 faces: m.indices().to_vec(),
             },
         },
-    };
-    ObjectDto {
-        label: o.label,
-        name: o.name.clone(),
-        shape,
-        pose: pose_to_row_major(&o.pose),
     }
 }
 

@@ -3,6 +3,8 @@
 
 pub mod description;
 pub mod functional;
+pub mod functional_example;
+pub mod functional_model;
 pub mod functional_scene;
 pub mod generate;
 pub mod json;
@@ -22,6 +24,8 @@ pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame};
+pub use functional_example::{ExampleFiles, FunctionalTruth, build_example};
+pub use functional_model::{object_model_id, object_model_json};
 pub use functional_scene::{FunctionalScene, generate_functional};
 pub use generate::{GeneratorConfig, ObjectSource, generate, generate_with};
 pub use json::{CloudRecord, MeshResolver};

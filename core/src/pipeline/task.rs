@@ -1,0 +1,287 @@
+//! The task part of a `/plan` request: the kind, the optional overrides of its eq. 2.13
+//! parameters and an optional explicit task frame, resolved into a [`PlanTask`] once per call.
+//!
+//! Built-in kinds (`door_handle`, `drawer_pull`, `kettle_handle`) start from
+//! [`TaskDescriptor::builtin`] and take their frame from registering their object model, unless
+//! the request gives a frame. `custom` has no built-in values: it needs a `force_axis` and a frame
+//! (explicit, or from a `model_id`); θ_max defaults to 30°, τ_min to 0 and F to
+//! [`OPERATING_FORCE_N`]. `pick` takes none of these fields.
+
+use crate::constraints::task::{
+    DEFAULT_THETA_MAX_DEG, ForceAxis, OPERATING_FORCE_N, TaskDescriptor,
+};
+use crate::error::{Error, Result};
+use crate::math::{Point, Real, UnitVector, Vector};
+use crate::pipeline::TaskKind;
+use crate::scene::functional::{FunctionalKind, TaskFrame};
+
+/// Vectors shorter than this (in the request's units) have no direction: a zero-length axis or
+/// force direction is refused rather than normalized into noise.
+const MIN_DIRECTION_NORM: Real = 1e-9;
+
+impl ForceAxis {
+    pub const ALL: [ForceAxis; 3] = [ForceAxis::Closing, ForceAxis::Pads, ForceAxis::Retract];
+}
+
+impl std::str::FromStr for ForceAxis {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        ForceAxis::ALL
+            .into_iter()
+            .find(|a| a.as_str() == s)
+            .ok_or_else(|| Error::Unknown {
+                what: "task force_axis",
+                name: s.to_owned(),
+                expected: ForceAxis::ALL.map(ForceAxis::as_str).join(", "),
+            })
+    }
+}
+
+impl TaskKind {
+    /// The functional object of a built-in task (`None` for `pick` and `custom`).
+    pub fn functional(self) -> Option<FunctionalKind> {
+        match self {
+            TaskKind::DoorHandle => Some(FunctionalKind::DoorHandle),
+            TaskKind::DrawerPull => Some(FunctionalKind::DrawerPull),
+            TaskKind::KettleHandle => Some(FunctionalKind::KettleHandle),
+            TaskKind::Pick | TaskKind::Custom => None,
+        }
+    }
+}
+
+/// The request's task fields beyond `kind`; `None` keeps the kind's value.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TaskParams {
+    /// The object model registered for the task frame and the part labels (a
+    /// [`crate::registration::ModelLibrary`] id).
+    pub model_id: Option<String>,
+    /// θ_max (degrees, as the wire field `theta_max_deg`), in (0, 90].
+    pub theta_max_deg: Option<Real>,
+    /// τ_min (N·m), ≥ 0.
+    pub tau_min_nm: Option<Real>,
+    /// F of τ = F·R (N), > 0.
+    pub applied_force_n: Option<Real>,
+    pub force_axis: Option<ForceAxis>,
+    /// The task frame in the cloud's frame; registration is skipped when given.
+    pub frame: Option<TaskFrame>,
+}
+
+impl TaskParams {
+    fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// A functional task ready to plan: what it asks of a grasp and where its frame comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanTask {
+    pub kind: TaskKind,
+    pub descriptor: TaskDescriptor,
+    /// The request's explicit frame (cloud frame); `None`: register `descriptor.model_id`.
+    pub frame: Option<TaskFrame>,
+}
+
+/// Resolves `kind` with `params`: `None` for `pick`, an error naming the field for anything out
+/// of range or missing.
+pub fn resolve_task(kind: TaskKind, params: &TaskParams) -> Result<Option<PlanTask>> {
+    let mut descriptor = match (kind, kind.functional()) {
+        (TaskKind::Pick, _) => {
+            if !params.is_empty() {
+                return Err(Error::invalid(
+                    "task",
+                    "`pick` takes no task parameters (model_id, theta_max_deg, tau_min_nm, \
+                     applied_force_n, force_axis, frame); use a functional kind or `custom`",
+                ));
+            }
+            return Ok(None);
+        }
+        (_, Some(functional)) => TaskDescriptor::builtin(functional),
+        (_, None) => {
+            let force_axis = params.force_axis.ok_or_else(|| {
+                Error::invalid(
+                    "task.force_axis",
+                    format!(
+                        "a custom task needs one of {}",
+                        ForceAxis::ALL.map(ForceAxis::as_str).join(", ")
+                    ),
+                )
+            })?;
+            if params.frame.is_none() && params.model_id.is_none() {
+                return Err(Error::invalid(
+                    "task",
+                    "a custom task needs a `frame` or a `model_id` to register",
+                ));
+            }
+            TaskDescriptor {
+                model_id: None,
+                theta_max: DEFAULT_THETA_MAX_DEG.to_radians(),
+                tau_min: 0.0,
+                applied_force: OPERATING_FORCE_N,
+                force_axis,
+            }
+        }
+    };
+    let TaskParams {
+        model_id,
+        theta_max_deg,
+        tau_min_nm,
+        applied_force_n,
+        force_axis,
+        frame,
+    } = params.clone();
+    if let Some(id) = model_id {
+        descriptor.model_id = Some(id);
+    }
+    if let Some(deg) = theta_max_deg {
+        // Checked here in degrees so that the message quotes the number the caller sent.
+        if !(deg.is_finite() && deg > 0.0 && deg <= 90.0) {
+            return Err(Error::invalid(
+                "task.theta_max_deg",
+                format!("must be in (0, 90], got {deg}"),
+            ));
+        }
+        descriptor.theta_max = deg.to_radians();
+    }
+    if let Some(tau) = tau_min_nm {
+        descriptor.tau_min = tau;
+    }
+    if let Some(f) = applied_force_n {
+        descriptor.applied_force = f;
+    }
+    if let Some(axis) = force_axis {
+        descriptor.force_axis = axis;
+    }
+    descriptor.validate()?;
+    Ok(Some(PlanTask {
+        kind,
+        descriptor,
+        frame,
+    }))
+}
+
+/// A task frame from untrusted numbers: a finite origin, a nonzero force direction and, when
+/// given, a nonzero rotation axis (both normalized).
+pub fn task_frame(
+    origin: Point,
+    force_direction: Vector,
+    rotation_axis: Option<Vector>,
+) -> Result<TaskFrame> {
+    if !origin.iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid(
+            "task.frame.origin",
+            format!("must be finite, got {:?}", origin.coords.as_slice()),
+        ));
+    }
+    let direction = |field: &str, v: Vector| -> Result<UnitVector> {
+        let norm = v.norm();
+        if !(norm.is_finite() && norm > MIN_DIRECTION_NORM) {
+            return Err(Error::invalid(
+                field,
+                format!(
+                    "must be a finite vector of nonzero length, got [{}, {}, {}]",
+                    v.x, v.y, v.z
+                ),
+            ));
+        }
+        Ok(UnitVector::new_unchecked(v / norm))
+    };
+    Ok(TaskFrame {
+        origin,
+        force_direction: direction("task.frame.force_direction", force_direction)?,
+        rotation_axis: rotation_axis
+            .map(|a| direction("task.frame.rotation_axis", a))
+            .transpose()?,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_kinds_resolve_with_overrides_and_pick_takes_none() {
+        assert_eq!(
+            resolve_task(TaskKind::Pick, &TaskParams::default()).unwrap(),
+            None
+        );
+        let with_theta = TaskParams {
+            theta_max_deg: Some(20.0),
+            ..TaskParams::default()
+        };
+        assert!(resolve_task(TaskKind::Pick, &with_theta).is_err());
+        let door = resolve_task(TaskKind::DoorHandle, &with_theta)
+            .unwrap()
+            .unwrap();
+        assert!((door.descriptor.theta_max.to_degrees() - 20.0).abs() < 1e-12);
+        assert_eq!(door.descriptor.model_id.as_deref(), Some("door_lever"));
+        assert_eq!(door.descriptor.force_axis, ForceAxis::Closing);
+        assert!(door.frame.is_none());
+    }
+
+    #[test]
+    fn out_of_range_and_missing_fields_name_themselves() {
+        for deg in [0.0, -5.0, 90.5, Real::NAN] {
+            let p = TaskParams {
+                theta_max_deg: Some(deg),
+                ..TaskParams::default()
+            };
+            let msg = resolve_task(TaskKind::KettleHandle, &p)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                msg.contains("theta_max_deg") && msg.contains("(0, 90]"),
+                "{msg}"
+            );
+        }
+        let p = TaskParams {
+            theta_max_deg: Some(90.0),
+            ..TaskParams::default()
+        };
+        assert!(resolve_task(TaskKind::KettleHandle, &p).is_ok());
+        let msg = resolve_task(TaskKind::Custom, &TaskParams::default())
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("force_axis"), "{msg}");
+        let no_frame = TaskParams {
+            force_axis: Some(ForceAxis::Retract),
+            ..TaskParams::default()
+        };
+        let msg = resolve_task(TaskKind::Custom, &no_frame)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("frame") && msg.contains("model_id"), "{msg}");
+        let negative = TaskParams {
+            tau_min_nm: Some(-1.0),
+            ..TaskParams::default()
+        };
+        assert!(resolve_task(TaskKind::DoorHandle, &negative).is_err());
+        let msg = "sideways".parse::<ForceAxis>().unwrap_err().to_string();
+        assert!(msg.contains("sideways") && msg.contains("retract"), "{msg}");
+    }
+
+    #[test]
+    fn frames_refuse_zero_length_directions_and_normalize_the_rest() {
+        let msg = task_frame(Point::origin(), Vector::zeros(), None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("force_direction") && msg.contains("nonzero"),
+            "{msg}"
+        );
+        let msg = task_frame(Point::origin(), Vector::z(), Some(Vector::zeros()))
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("rotation_axis"), "{msg}");
+        assert!(task_frame(Point::new(Real::NAN, 0.0, 0.0), Vector::z(), None).is_err());
+        let f = task_frame(Point::origin(), Vector::new(0.0, 0.0, 2.0), None).unwrap();
+        assert!((f.force_direction.into_inner() - Vector::z()).norm() < 1e-15);
+        let custom = TaskParams {
+            force_axis: Some(ForceAxis::Pads),
+            frame: Some(f),
+            ..TaskParams::default()
+        };
+        let t = resolve_task(TaskKind::Custom, &custom).unwrap().unwrap();
+        assert_eq!(t.descriptor.tau_min, 0.0);
+        assert_eq!(t.frame, Some(f));
+    }
+}
