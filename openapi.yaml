@@ -736,6 +736,11 @@ components:
           type: number
           format: double
           description: In [0, 1].
+        task:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/GraspTask'
+            description: How the grasp meets the task (eq. 2.13); null for pick.
         trajectory:
           oneOf:
           - type: 'null'
@@ -767,6 +772,31 @@ components:
           type: number
           format: double
       additionalProperties: false
+    GraspTask:
+      type: object
+      description: How a returned grasp meets the task (eq. 2.13).
+      required:
+      - force_angle_deg
+      - lever_arm_m
+      - torque_nm
+      - feasibility
+      properties:
+        feasibility:
+          type: number
+          format: double
+          description: 1 at the task's direction, falling linearly to 0 at θ_max.
+        force_angle_deg:
+          type: number
+          format: double
+          description: Angle between the grasp's force direction and the task's (degrees).
+        lever_arm_m:
+          type: number
+          format: double
+          description: Distance from the grasp to the task's rotation axis (m); 0 without an axis.
+        torque_nm:
+          type: number
+          format: double
+          description: τ = F·R (N·m).
     Gripper:
       type: object
       description: Overrides of the default gripper geometry (m, kg); omitted fields keep the SPEC default.
@@ -945,6 +975,33 @@ components:
           maxItems: 3
           minItems: 3
       additionalProperties: false
+    PlanRegistration:
+      type: object
+      description: The registration a functional plan ran (trusted or not).
+      required:
+      - model_id
+      - fitness
+      - rmse
+      - iterations
+      - converged
+      properties:
+        converged:
+          type: boolean
+        fitness:
+          type: number
+          format: double
+          description: |-
+            Fraction of the camera-facing model points within 8 mm of the scene; below 1/3 no task
+            frame is placed.
+        iterations:
+          type: integer
+          format: int64
+          minimum: 0
+        model_id:
+          type: string
+        rmse:
+          type: number
+          format: double
     PlanRequest:
       type: object
       description: '`/plan` request.'
@@ -993,6 +1050,11 @@ components:
           description: |-
             Energy as the ranking's tie-breaker: among returned grasps whose scores are within 0.05
             of the best remaining one, lower `energy_j` first (README "API"); default false.
+        return_rejected:
+          type:
+          - boolean
+          - 'null'
+          description: Return the rejected candidates (`rejected_grasps`), at most 16 per reason; default false.
         robot:
           oneOf:
           - type: 'null'
@@ -1053,6 +1115,24 @@ components:
           description: Best first.
         model:
           $ref: '#/components/schemas/Model'
+        no_task_frame_reason:
+          type:
+          - string
+          - 'null'
+          description: Why a functional task has no `task_frame` (then `grasps` is empty); null otherwise.
+        object_pose:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: The registered model → cloud pose (16 row-major numbers) when registration ran.
+        registration:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/PlanRegistration'
+            description: The registration's fitness and RMSE when it ran (trusted or not).
         rejected:
           type: object
           description: Rejected candidates by reason (every reason, zeros included).
@@ -1062,11 +1142,21 @@ components:
             minimum: 0
           propertyNames:
             type: string
+        rejected_grasps:
+          type: array
+          items:
+            $ref: '#/components/schemas/RejectedGrasp'
+          description: The rejected candidates with their reasons, when the request set `return_rejected`.
         table:
           oneOf:
           - type: 'null'
           - $ref: '#/components/schemas/Plane'
             description: The table plane the scene constraints used, if one was found or given.
+        task_frame:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/PlanTaskFrame'
+            description: The task frame used (functional tasks); null for pick and when none could be placed.
         timings_ms:
           type: object
           description: Milliseconds per stage, in execution order.
@@ -1075,6 +1165,35 @@ components:
             format: double
           propertyNames:
             type: string
+    PlanTaskFrame:
+      type: object
+      description: The task frame a plan used, in the cloud's frame.
+      required:
+      - origin
+      - force_direction
+      - source
+      properties:
+        force_direction:
+          type: array
+          items:
+            type: number
+            format: double
+        origin:
+          type: array
+          items:
+            type: number
+            format: double
+        rotation_axis:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: Null for a task without a rotation axis.
+        source:
+          type: string
+          description: '`registration` (the registered model''s frame) or `request` (the request''s `frame`).'
     Plane:
       type: object
       description: The plane n·p + d = 0, n pointing to the side the objects stand on.
@@ -1215,6 +1334,31 @@ components:
             format: double
           propertyNames:
             type: string
+    RejectedGrasp:
+      type: object
+      description: A candidate a filter dropped (`return_rejected`).
+      required:
+      - pose
+      - width
+      - score
+      - reason
+      properties:
+        pose:
+          type: array
+          items:
+            type: number
+            format: double
+          maxItems: 16
+          minItems: 16
+        reason:
+          type: string
+          description: One of the keys of `rejected`.
+        score:
+          type: number
+          format: double
+        width:
+          type: number
+          format: double
     Robot:
       type: object
       description: The UR5 every returned grasp must be reachable by; omitted fields keep the SPEC default.
@@ -1358,12 +1502,56 @@ components:
           description: '`ok` or `ready`.'
     Task:
       type: object
+      description: |-
+        What the grasps are for. Only `kind` is required; the other fields override the kind's
+        eq. 2.13 parameters (README "Tasks").
       required:
       - kind
       properties:
+        applied_force_n:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: F of τ = F·R (N, > 0); default 22.2 (kettle_handle 15).
+        force_axis:
+          type:
+          - string
+          - 'null'
+          description: |-
+            The gripper axis carrying the force: `closing`, `pads` or `retract`; default the kind's
+            (door_handle closing, kettle_handle pads, drawer_pull retract); custom needs one.
+        frame:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/TaskFrameInput'
+            description: An explicit task frame in the cloud's frame; registration is skipped when given.
         kind:
           type: string
           description: '`pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.'
+        model_id:
+          type:
+          - string
+          - 'null'
+          description: |-
+            The object model registered for the task frame and part labels (`door_lever`,
+            `drawer_pull`, `kettle`, or the task names); default: the kind's (custom: none).
+        tau_min_nm:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Smallest torque about the rotation axis, τ = F·R (N·m, ≥ 0); default door_handle 1,
+            the others 0.
+        theta_max_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Largest angle between the grasp's force direction and the task's (degrees, (0, 90]);
+            default 30.
       additionalProperties: false
     TaskFrame:
       type: object
@@ -1388,6 +1576,33 @@ components:
           items:
             type: number
             format: double
+    TaskFrameInput:
+      type: object
+      description: A task frame in the cloud's frame (m; directions need not be unit, but nonzero).
+      required:
+      - origin
+      - force_direction
+      properties:
+        force_direction:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The direction the grasp must push or pull in.
+        origin:
+          type: array
+          items:
+            type: number
+            format: double
+        rotation_axis:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: The axis the part turns about; null or absent for a translation.
+      additionalProperties: false
     Trajectory:
       type: object
       description: |-

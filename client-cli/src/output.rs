@@ -117,6 +117,7 @@ mod tests {
                 duration_s: Some(2.5),
                 peak_torque_nm: Some([1.0; 6]),
                 trajectory: None,
+                task: None,
             }],
             rejected: OrderedMap(vec![
                 ("too_wide".into(), 2),
@@ -140,6 +141,11 @@ mod tests {
                 params: 0,
                 fallback: false,
             },
+            task_frame: None,
+            object_pose: None,
+            registration: None,
+            no_task_frame_reason: None,
+            rejected_grasps: Vec::new(),
         };
         let text = table(&r);
         assert!(

@@ -84,7 +84,15 @@ pub fn cloud_dto(cloud: CloudFile) -> dto::Cloud {
 async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::PlanResponse> {
     let request = dto::PlanRequest {
         cloud: cloud_dto(cloud),
-        task: args.task.clone().map(|kind| dto::Task { kind }),
+        task: args.task.clone().map(|kind| dto::Task {
+            kind,
+            model_id: None,
+            theta_max_deg: None,
+            tau_min_nm: None,
+            applied_force_n: None,
+            force_axis: None,
+            frame: None,
+        }),
         max_grasps: args.max_grasps,
         planner: args.planner.clone(),
         num_points: args.num_points,
@@ -97,6 +105,7 @@ async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         clearance: None,
         robot: None,
         prefer_low_energy: None,
+        return_rejected: None,
     };
     rest_post(url, "/plan", &request).await
 }
@@ -149,7 +158,10 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
     };
     let request = pb::PlanRequest {
         cloud: Some(pb::Cloud { data: Some(data) }),
-        task: args.task.clone().map(|kind| pb::Task { kind }),
+        task: args.task.clone().map(|kind| pb::Task {
+            kind,
+            ..Default::default()
+        }),
         max_grasps: args.max_grasps,
         planner: args.planner.clone().unwrap_or_default(),
         num_points: args.num_points,
@@ -186,7 +198,18 @@ pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
         table,
         timings_ms,
         model,
+        task_frame,
+        object_pose,
+        registration,
+        no_task_frame_reason,
+        rejected_grasps,
     } = r;
+    let task_fields = grasp_server::rest::dto_task::task_fields_from_pb(
+        task_frame,
+        object_pose,
+        registration,
+        no_task_frame_reason,
+    )?;
     let grasps = grasps
         .into_iter()
         .map(|g| {
@@ -202,6 +225,7 @@ pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
                 duration_s,
                 peak_torque_nm,
                 trajectory,
+                task,
             } = g;
             // proto3 has no null: an empty joint list means no robot check ran.
             let robot = !joints.is_empty();
@@ -219,6 +243,7 @@ pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
                     .then(|| array("peak_torque_nm", peak_torque_nm))
                     .transpose()?,
                 trajectory: trajectory.map(dto::Trajectory::try_from).transpose()?,
+                task: task.map(grasp_server::rest::dto_task::grasp_task_from_pb),
             })
         })
         .collect::<Result<_>>()?;
@@ -265,5 +290,13 @@ pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
             params,
             fallback,
         },
+        task_frame: task_fields.task_frame,
+        object_pose: task_fields.object_pose,
+        registration: task_fields.registration,
+        no_task_frame_reason: task_fields.no_task_frame_reason,
+        rejected_grasps: rejected_grasps
+            .into_iter()
+            .map(grasp_server::rest::dto_task::rejected_from_pb)
+            .collect::<std::result::Result<Vec<_>, _>>()?,
     })
 }

@@ -35,12 +35,11 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             clearance,
             robot: robot_request,
             prefer_low_energy,
+            return_rejected,
         } = value;
         let cloud = cloud.ok_or_else(|| Error::invalid("cloud", "is required"))?;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
-        if let Some(pb::Task { kind }) = task {
-            request.task = task_kind(&kind)?;
-        }
+        (request.task, request.task_params) = crate::convert_task::task(task)?;
         if let Some(n) = max_grasps {
             request.max_grasps = n as usize;
         }
@@ -104,6 +103,7 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             })?;
         }
         request.prefer_low_energy = prefer_low_energy;
+        request.return_rejected = return_rejected;
         Ok(request)
     }
 }
@@ -298,7 +298,11 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
             table,
             timings,
             model,
+            task,
+            rejected_grasps,
         } = value;
+        let (task_frame, object_pose, registration, no_task_frame_reason) =
+            crate::convert_task::report_out(task.as_ref());
         let core::CloudStats {
             input_points,
             dropped_non_finite,
@@ -345,6 +349,14 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
                 params: *params,
                 fallback: *fallback,
             }),
+            task_frame,
+            object_pose,
+            registration,
+            no_task_frame_reason,
+            rejected_grasps: rejected_grasps
+                .iter()
+                .map(crate::convert_task::rejected_out)
+                .collect(),
         }
     }
 }
@@ -355,6 +367,7 @@ impl From<&core::PlannedGrasp> for pb::Grasp {
             grasp,
             base_point,
             robot,
+            task,
         } = value;
         let grasp_core::grasp::Grasp { pose, width, score } = grasp;
         let (joints, energy_j, duration_s, peak_torque_nm, trajectory) = match robot {
@@ -385,6 +398,7 @@ impl From<&core::PlannedGrasp> for pb::Grasp {
             duration_s,
             peak_torque_nm,
             trajectory,
+            task: task.as_ref().map(crate::convert_task::assessment_out),
         }
     }
 }

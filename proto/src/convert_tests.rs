@@ -40,6 +40,7 @@ fn set_fields_reach_the_domain_request() {
     let mut p = request();
     p.task = Some(pb::Task {
         kind: "door_handle".into(),
+        ..Default::default()
     });
     p.max_grasps = Some(3);
     p.planner = "geometric".into();
@@ -85,6 +86,7 @@ fn unknown_names_list_the_choices() {
     let mut p = request();
     p.task = Some(pb::Task {
         kind: "juggle".into(),
+        ..Default::default()
     });
     let msg = err(p);
     assert!(
@@ -193,6 +195,7 @@ fn planned(pose: Pose) -> core::PlannedGrasp {
         base_point: grasp.base_point(&Default::default()),
         grasp,
         robot: None,
+        task: None,
     }
 }
 
@@ -240,6 +243,8 @@ fn response_lists_every_reason_and_keeps_stage_order() {
             params: 0,
             fallback: true,
         },
+        task: None,
+        rejected_grasps: Vec::new(),
     };
     let p = pb::PlanResponse::from(&r);
     assert_eq!(p.rejected.len(), RejectReason::ALL.len());
@@ -252,4 +257,53 @@ fn response_lists_every_reason_and_keeps_stage_order() {
         b.len() == 3 && b[0] == 0.0 && b[1] == 0.0 && (b[2] + 0.035).abs() < 1e-12,
         "{b:?}"
     );
+}
+
+#[test]
+fn task_fields_reach_the_domain_request_and_bad_ones_name_themselves() {
+    let mut p = request();
+    p.return_rejected = true;
+    p.task = Some(pb::Task {
+        kind: "custom".into(),
+        model_id: "kettle".into(),
+        theta_max_deg: Some(20.0),
+        tau_min_nm: Some(0.5),
+        applied_force_n: Some(10.0),
+        force_axis: "pads".into(),
+        frame: Some(pb::TaskFrame {
+            origin: vec![0.0, 0.1, 0.6],
+            rotation_axis: vec![],
+            force_direction: vec![0.0, -2.0, 0.0],
+        }),
+    });
+    let r = core::PlanRequest::try_from(p.clone()).unwrap();
+    assert_eq!(r.task, TaskKind::Custom);
+    assert!(r.return_rejected);
+    let t = &r.task_params;
+    assert_eq!(t.model_id.as_deref(), Some("kettle"));
+    assert_eq!(
+        (t.theta_max_deg, t.tau_min_nm, t.applied_force_n),
+        (Some(20.0), Some(0.5), Some(10.0))
+    );
+    assert_eq!(
+        t.force_axis,
+        Some(grasp_core::constraints::task::ForceAxis::Pads)
+    );
+    let f = t.frame.unwrap();
+    assert!(f.rotation_axis.is_none() && (f.force_direction.y + 1.0).abs() < 1e-12);
+    let mut bad = p.clone();
+    bad.task
+        .as_mut()
+        .unwrap()
+        .frame
+        .as_mut()
+        .unwrap()
+        .rotation_axis = vec![0.0; 3];
+    assert!(err(bad).contains("rotation_axis"));
+    let mut bad = p.clone();
+    bad.task.as_mut().unwrap().frame.as_mut().unwrap().origin = vec![0.0; 2];
+    assert!(err(bad).contains("task.frame.origin"));
+    let mut bad = p;
+    bad.task.as_mut().unwrap().force_axis = "sideways".into();
+    assert!(err(bad).contains("sideways"));
 }

@@ -21,3 +21,5 @@ pub mod convert;
 pub mod convert_eval;
 #[cfg(feature = "convert")]
 pub mod convert_register;
+#[cfg(feature = "convert")]
+pub mod convert_task;

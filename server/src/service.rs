@@ -48,6 +48,8 @@ impl GraspService {
         metrics: Arc<Metrics>,
     ) -> Self {
         let max_concurrent = config.max_concurrent_plans.max(1);
+        // One model library for `/register` and for `/plan`'s functional tasks.
+        let models = Arc::clone(pipeline.models());
         Self {
             inner: Arc::new(Inner {
                 pipeline: Arc::new(pipeline),
@@ -58,7 +60,7 @@ impl GraspService {
                 timeout: config.request_timeout,
                 metrics,
                 ready: AtomicBool::new(false),
-                models: Arc::new(ModelLibrary::functional()),
+                models,
             }),
         }
     }

@@ -3,6 +3,7 @@
 //! whole server started in-process on `127.0.0.1:0`, shared by the tests of one binary.
 
 pub mod scene;
+pub mod task;
 
 use std::sync::OnceLock;
 use std::time::Duration;

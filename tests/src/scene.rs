@@ -56,6 +56,7 @@ pub fn grpc_request(points: &[[f32; 3]], seed: u64) -> pb::PlanRequest {
         }),
         task: Some(pb::Task {
             kind: "pick".into(),
+            ..Default::default()
         }),
         seed,
         max_grasps: Some(10),

@@ -169,6 +169,7 @@ async fn unknown_task_name() {
     let mut request = scene::grpc_request(&[[0.0, 0.0, 1.0]], 0);
     request.task = Some(pb::Task {
         kind: "open_sesame".into(),
+        ..Default::default()
     });
     assert_status(grpc_plan(&s, request).await, Code::InvalidArgument, &names);
     assert_valid_plan_works(&s).await;

@@ -138,14 +138,24 @@ fn every_returned_grasp_serves_the_task_on_the_true_object() {
             .angle(&truth.task_frame.force_direction)
             .to_degrees();
         let closed = check_against_truth(example, &response);
+        let part_rotation = registration.part_pose.map(|p| {
+            p.rotation
+                .angle_to(&truth.object_pose.rotation)
+                .to_degrees()
+        });
         eprintln!(
-            "{:?}: fitness {:.3}, task origin {:.1} mm and force direction {:.2}° from the \
-             truth; {} grasps ({closed} with force closure at μ ≤ 0.8); rejected {:?}",
+            "{:?}: fitness {:.3} (functional group {:?}, its rotation {:?}° from the truth), \
+             task origin {:.1} mm and force direction {:.2}° from the truth; {} grasps ({closed} \
+             with force closure at μ ≤ 0.8); {:.0} ms in all, {:?}; rejected {:?}",
             example.kind,
             registration.fitness,
+            registration.part_fitness,
+            part_rotation,
             origin_error * 1e3,
             direction_error,
             response.grasps.len(),
+            response.timings.total_ms(),
+            response.timings,
             response.rejected
         );
         assert!(

@@ -13,6 +13,9 @@ use utoipa::ToSchema;
 
 pub use super::dto_grasp::{Grasp, Trajectory, TrajectorySegment};
 use super::dto_robot::Robot;
+pub use super::dto_task::{
+    GraspTask, PlanRegistration, PlanTaskFrame, RejectedGrasp, Task, TaskFrameInput,
+};
 use super::ordered::OrderedMap;
 
 /// `/plan` request.
@@ -57,6 +60,9 @@ pub struct PlanRequest {
     /// of the best remaining one, lower `energy_j` first (README "API"); default false.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prefer_low_energy: Option<bool>,
+    /// Return the rejected candidates (`rejected_grasps`), at most 16 per reason; default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub return_rejected: Option<bool>,
 }
 
 /// The scene cloud in the camera frame: exactly one of the fields.
@@ -96,13 +102,6 @@ pub struct Depth {
     pub cy: f64,
     /// Meters per stored unit (0.001 for a PNG in millimeters, 1 for f32 meters).
     pub depth_scale: f64,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Task {
-    /// `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.
-    pub kind: String,
 }
 
 /// Overrides of the default gripper geometry (m, kg); omitted fields keep the SPEC default.
@@ -170,6 +169,17 @@ pub struct PlanResponse {
     #[schema(value_type = std::collections::HashMap<String, f64>)]
     pub timings_ms: OrderedMap<f64>,
     pub model: Model,
+    /// The task frame used (functional tasks); null for pick and when none could be placed.
+    pub task_frame: Option<PlanTaskFrame>,
+    /// The registered model → cloud pose (16 row-major numbers) when registration ran.
+    pub object_pose: Option<[f64; 16]>,
+    /// The registration's fitness and RMSE when it ran (trusted or not).
+    pub registration: Option<PlanRegistration>,
+    /// Why a functional task has no `task_frame` (then `grasps` is empty); null otherwise.
+    pub no_task_frame_reason: Option<String>,
+    /// The rejected candidates with their reasons, when the request set `return_rejected`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected_grasps: Vec<RejectedGrasp>,
 }
 
 /// Points kept by each preprocessing stage.
@@ -234,11 +244,11 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
             clearance,
             robot,
             prefer_low_energy,
+            return_rejected,
         } = value;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
-        if let Some(Task { kind }) = task {
-            // An explicit empty name is an error over REST (the empty string is proto3's unset).
-            request.task = kind.parse()?;
+        if let Some(task) = task {
+            (request.task, request.task_params) = task.into_core()?;
         }
         if let Some(n) = max_grasps {
             request.max_grasps = n as usize;
@@ -294,6 +304,7 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
             request.robot = r.try_into()?;
         }
         request.prefer_low_energy = prefer_low_energy.unwrap_or(false);
+        request.return_rejected = return_rejected.unwrap_or(false);
         Ok(request)
     }
 }
@@ -412,7 +423,15 @@ impl From<&core::PlanResponse> for PlanResponse {
             table,
             timings,
             model,
+            task,
+            rejected_grasps,
         } = value;
+        let super::dto_task::TaskFields {
+            task_frame,
+            object_pose,
+            registration,
+            no_task_frame_reason,
+        } = super::dto_task::task_fields(task.as_ref());
         let core::CloudStats {
             input_points,
             dropped_non_finite,
@@ -460,6 +479,11 @@ impl From<&core::PlanResponse> for PlanResponse {
                 params: *params,
                 fallback: *fallback,
             },
+            task_frame,
+            object_pose,
+            registration,
+            no_task_frame_reason,
+            rejected_grasps: rejected_grasps.iter().map(RejectedGrasp::from).collect(),
         }
     }
 }

@@ -36,6 +36,9 @@ pub struct Grasp {
     /// That trajectory, present only when the request set `robot.return_trajectory`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<Trajectory>,
+    /// How the grasp meets the task (eq. 2.13); null for pick.
+    #[serde(default)]
+    pub task: Option<super::dto_task::GraspTask>,
 }
 
 /// Samples of the 1 kHz trajectory the energy is computed on: the first is the request's
@@ -72,6 +75,7 @@ impl From<&core::PlannedGrasp> for Grasp {
             grasp,
             base_point,
             robot,
+            task,
         } = value;
         let grasp_core::grasp::Grasp { pose, width, score } = grasp;
         let t = pose.translation.vector;
@@ -88,6 +92,7 @@ impl From<&core::PlannedGrasp> for Grasp {
             duration_s: robot.map(|r| r.duration_s),
             peak_torque_nm: robot.map(|r| r.peak_torque_nm),
             trajectory: robot.and_then(|r| r.trajectory.as_ref().map(Trajectory::from)),
+            task: task.as_ref().map(super::dto_task::GraspTask::from),
         }
     }
 }

@@ -7,6 +7,7 @@ pub mod dto_eval_pb;
 pub mod dto_grasp;
 pub mod dto_register;
 pub mod dto_robot;
+pub mod dto_task;
 mod extract;
 mod handlers;
 mod handlers_register;

@@ -1,0 +1,316 @@
+//! REST wire types of `/plan`'s task (issue 7): the request's `task` object, and the response's
+//! `task_frame`, `registration`, per-grasp `task` and `rejected_grasps`; converted at the edge
+//! through the same helpers as gRPC (`grasp_proto::convert_task`).
+
+use grasp_core::constraints::task::TaskAssessment;
+use grasp_core::math::{Point, Vector, pose_to_row_major};
+use grasp_core::pipeline::{
+    ObjectRegistration, RejectedGrasp as CoreRejected, TaskKind, TaskParams, TaskReport, task_frame,
+};
+use grasp_core::{Error, Result};
+use grasp_proto::pb;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// What the grasps are for. Only `kind` is required; the other fields override the kind's
+/// eq. 2.13 parameters (README "Tasks").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.
+    pub kind: String,
+    /// The object model registered for the task frame and part labels (`door_lever`,
+    /// `drawer_pull`, `kettle`, or the task names); default: the kind's (custom: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_id: Option<String>,
+    /// Largest angle between the grasp's force direction and the task's (degrees, (0, 90]);
+    /// default 30.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_max_deg: Option<f64>,
+    /// Smallest torque about the rotation axis, τ = F·R (N·m, ≥ 0); default door_handle 1,
+    /// the others 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_min_nm: Option<f64>,
+    /// F of τ = F·R (N, > 0); default 22.2 (kettle_handle 15).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub applied_force_n: Option<f64>,
+    /// The gripper axis carrying the force: `closing`, `pads` or `retract`; default the kind's
+    /// (door_handle closing, kettle_handle pads, drawer_pull retract); custom needs one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_axis: Option<String>,
+    /// An explicit task frame in the cloud's frame; registration is skipped when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<TaskFrameInput>,
+}
+
+/// A task frame in the cloud's frame (m; directions need not be unit, but nonzero).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TaskFrameInput {
+    pub origin: [f64; 3],
+    /// The direction the grasp must push or pull in.
+    pub force_direction: [f64; 3],
+    /// The axis the part turns about; null or absent for a translation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_axis: Option<[f64; 3]>,
+}
+
+impl Task {
+    pub fn into_core(self) -> Result<(TaskKind, TaskParams)> {
+        let Task {
+            kind,
+            model_id,
+            theta_max_deg,
+            tau_min_nm,
+            applied_force_n,
+            force_axis,
+            frame,
+        } = self;
+        // An explicit empty name is an error over REST (the empty string is proto3's unset).
+        let kind = kind.parse()?;
+        let frame = match frame {
+            Some(TaskFrameInput {
+                origin,
+                force_direction,
+                rotation_axis,
+            }) => Some(task_frame(
+                Point::from(origin),
+                Vector::from(force_direction),
+                rotation_axis.map(Vector::from),
+            )?),
+            None => None,
+        };
+        let params = TaskParams {
+            model_id,
+            theta_max_deg,
+            tau_min_nm,
+            applied_force_n,
+            force_axis: force_axis.map(|a| a.parse()).transpose()?,
+            frame,
+        };
+        Ok((kind, params))
+    }
+}
+
+/// The task frame a plan used, in the cloud's frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PlanTaskFrame {
+    pub origin: [f64; 3],
+    pub force_direction: [f64; 3],
+    /// Null for a task without a rotation axis.
+    pub rotation_axis: Option<[f64; 3]>,
+    /// `registration` (the registered model's frame) or `request` (the request's `frame`).
+    pub source: String,
+}
+
+/// The registration a functional plan ran (trusted or not).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PlanRegistration {
+    pub model_id: String,
+    /// Fraction of the camera-facing model points within 8 mm of the scene; below 1/3 no task
+    /// frame is placed.
+    pub fitness: f64,
+    pub rmse: f64,
+    pub iterations: u64,
+    pub converged: bool,
+}
+
+/// How a returned grasp meets the task (eq. 2.13).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct GraspTask {
+    /// Angle between the grasp's force direction and the task's (degrees).
+    pub force_angle_deg: f64,
+    /// Distance from the grasp to the task's rotation axis (m); 0 without an axis.
+    pub lever_arm_m: f64,
+    /// τ = F·R (N·m).
+    pub torque_nm: f64,
+    /// 1 at the task's direction, falling linearly to 0 at θ_max.
+    pub feasibility: f64,
+}
+
+/// A candidate a filter dropped (`return_rejected`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RejectedGrasp {
+    #[schema(min_items = 16, max_items = 16)]
+    pub pose: [f64; 16],
+    pub width: f64,
+    pub score: f64,
+    /// One of the keys of `rejected`.
+    pub reason: String,
+}
+
+/// The response's task fields, REST shape.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TaskFields {
+    pub task_frame: Option<PlanTaskFrame>,
+    pub object_pose: Option<[f64; 16]>,
+    pub registration: Option<PlanRegistration>,
+    pub no_task_frame_reason: Option<String>,
+}
+
+pub fn task_fields(report: Option<&TaskReport>) -> TaskFields {
+    let Some(TaskReport {
+        kind: _,
+        frame,
+        source,
+        registration,
+        unresolved,
+    }) = report
+    else {
+        return TaskFields::default();
+    };
+    let task_frame = match (frame, source) {
+        (Some(f), Some(s)) => Some(PlanTaskFrame {
+            origin: f.origin.coords.into(),
+            force_direction: f.force_direction.into_inner().into(),
+            rotation_axis: f.rotation_axis.map(|a| a.into_inner().into()),
+            source: s.as_str().to_owned(),
+        }),
+        _ => None,
+    };
+    let (object_pose, registration) = match registration {
+        Some(ObjectRegistration {
+            model_id,
+            pose,
+            fitness,
+            rmse,
+            iterations,
+            converged,
+            part_pose: _,
+            part_fitness: _,
+        }) => (
+            Some(pose_to_row_major(pose)),
+            Some(PlanRegistration {
+                model_id: model_id.clone(),
+                fitness: *fitness,
+                rmse: *rmse,
+                iterations: *iterations as u64,
+                converged: *converged,
+            }),
+        ),
+        None => (None, None),
+    };
+    TaskFields {
+        task_frame,
+        object_pose,
+        registration,
+        no_task_frame_reason: unresolved.clone(),
+    }
+}
+
+impl From<&TaskAssessment> for GraspTask {
+    fn from(a: &TaskAssessment) -> Self {
+        let pb::TaskAssessment {
+            force_angle_deg,
+            lever_arm_m,
+            torque_nm,
+            feasibility,
+        } = grasp_proto::convert_task::assessment_out(a);
+        GraspTask {
+            force_angle_deg,
+            lever_arm_m,
+            torque_nm,
+            feasibility,
+        }
+    }
+}
+
+impl From<&CoreRejected> for RejectedGrasp {
+    fn from(r: &CoreRejected) -> Self {
+        RejectedGrasp {
+            pose: pose_to_row_major(&r.grasp.pose),
+            width: r.grasp.width,
+            score: r.grasp.score,
+            reason: r.reason.as_str().to_owned(),
+        }
+    }
+}
+
+fn array<const N: usize>(field: &str, v: Vec<f64>) -> Result<[f64; N]> {
+    let n = v.len();
+    v.try_into()
+        .map_err(|_| Error::invalid(field, format!("needs {N} numbers, got {n}")))
+}
+
+/// The gRPC task fields in the REST shape (the CLI prints both transports alike).
+pub fn task_fields_from_pb(
+    task_frame: Option<pb::PlanTaskFrame>,
+    object_pose: Vec<f64>,
+    registration: Option<pb::PlanRegistration>,
+    no_task_frame_reason: String,
+) -> Result<TaskFields> {
+    let task_frame = match task_frame {
+        Some(pb::PlanTaskFrame { frame, source }) => {
+            let pb::TaskFrame {
+                origin,
+                rotation_axis,
+                force_direction,
+            } = frame.ok_or_else(|| Error::invalid("task_frame.frame", "is missing"))?;
+            Some(PlanTaskFrame {
+                origin: array("task_frame.origin", origin)?,
+                force_direction: array("task_frame.force_direction", force_direction)?,
+                rotation_axis: if rotation_axis.is_empty() {
+                    None
+                } else {
+                    Some(array("task_frame.rotation_axis", rotation_axis)?)
+                },
+                source,
+            })
+        }
+        None => None,
+    };
+    Ok(TaskFields {
+        task_frame,
+        object_pose: if object_pose.is_empty() {
+            None
+        } else {
+            Some(array("object_pose", object_pose)?)
+        },
+        registration: registration.map(
+            |pb::PlanRegistration {
+                 model_id,
+                 fitness,
+                 rmse,
+                 iterations,
+                 converged,
+             }| PlanRegistration {
+                model_id,
+                fitness,
+                rmse,
+                iterations,
+                converged,
+            },
+        ),
+        no_task_frame_reason: (!no_task_frame_reason.is_empty()).then_some(no_task_frame_reason),
+    })
+}
+
+pub fn grasp_task_from_pb(t: pb::TaskAssessment) -> GraspTask {
+    let pb::TaskAssessment {
+        force_angle_deg,
+        lever_arm_m,
+        torque_nm,
+        feasibility,
+    } = t;
+    GraspTask {
+        force_angle_deg,
+        lever_arm_m,
+        torque_nm,
+        feasibility,
+    }
+}
+
+pub fn rejected_from_pb(r: pb::RejectedGrasp) -> Result<RejectedGrasp> {
+    let pb::RejectedGrasp {
+        pose,
+        width,
+        score,
+        reason,
+    } = r;
+    Ok(RejectedGrasp {
+        pose: array("rejected_grasps.pose", pose)?,
+        width,
+        score,
+        reason,
+    })
+}
