@@ -120,62 +120,37 @@ pub struct PlanArgs {
 #[tokio::main(flavor = "current_thread")]
 async fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Bench(bench) => {
-            let result = match bench {
-                BenchCommand::Latency(args) => bench::run(&args).await,
-                BenchCommand::Quality(args) => quality::run(&args).await,
-            };
-            match result {
-                Ok(report) => {
-                    print!("{report}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::FAILURE
-                }
-            }
+    let output = match cli.command {
+        Command::Bench(BenchCommand::Latency(args)) => bench::run(&args).await,
+        Command::Bench(BenchCommand::Quality(args)) => quality::run(&args).await,
+        Command::Evaluate(args) => evaluate::run(&args)
+            .await
+            .and_then(|r| render(args.json, &r, evaluate::report)),
+        Command::Plan(args) => transport::plan(&args)
+            .await
+            .and_then(|r| render(args.json, &r, output::table)),
+    };
+    match output {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
         }
-        Command::Evaluate(args) => match evaluate::run(&args).await {
-            Ok(response) => {
-                if args.json {
-                    match serde_json::to_string_pretty(&response) {
-                        Ok(text) => println!("{text}"),
-                        Err(e) => {
-                            eprintln!("error: {e}");
-                            return ExitCode::FAILURE;
-                        }
-                    }
-                } else {
-                    print!("{}", evaluate::report(&response));
-                }
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
-        Command::Plan(args) => match transport::plan(&args).await {
-            Ok(response) => {
-                if args.json {
-                    match serde_json::to_string_pretty(&response) {
-                        Ok(text) => println!("{text}"),
-                        Err(e) => {
-                            eprintln!("error: {e}");
-                            return ExitCode::FAILURE;
-                        }
-                    }
-                } else {
-                    print!("{}", output::table(&response));
-                }
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A response as pretty JSON (`--json`, the REST shape) or as its human-readable text.
+fn render<T: serde::Serialize>(
+    json: bool,
+    response: &T,
+    human: fn(&T) -> String,
+) -> anyhow::Result<String> {
+    if json {
+        Ok(serde_json::to_string_pretty(response)? + "\n")
+    } else {
+        Ok(human(response))
     }
 }

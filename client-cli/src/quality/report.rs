@@ -91,6 +91,16 @@ fn pct_opt(v: Option<f64>) -> String {
     v.map_or_else(|| "–".to_owned(), pct)
 }
 
+/// The renders of Table 1 and Fig. 8: normal light, no occluder.
+fn unoccluded_normal(r: &Run) -> bool {
+    r.noise == "normal" && r.group != "occlusion"
+}
+
+/// The asked occlusion level of a render in percent (`None` outside the occlusion series).
+fn occlusion_percent(r: &Run) -> Option<u32> {
+    r.occlusion.map(|l| (l * 100.0).round() as u32)
+}
+
 const NOISE_LEVELS: [&str; 3] = ["normal", "low_light", "high_light"];
 const FIG8_FILE: &str = "fig8_effective_grasps.svg";
 const FIG10_FILE: &str = "fig10_latency_occlusion.svg";
@@ -117,16 +127,22 @@ impl<'a> Report<'a> {
     }
 
     fn table1_run(&self, r: &Run) -> bool {
-        r.noise == "normal" && r.group != "occlusion" && r.num_points == self.full_points
+        unoccluded_normal(r) && r.num_points == self.full_points
+    }
+
+    /// Fig. 8's cell: planner `p` at `n` points on the Table 1 renders.
+    fn points_cell(&self, p: &str, n: u32) -> Option<Cell> {
+        Cell::of(&self.select(|r| r.planner == p && unoccluded_normal(r) && r.num_points == n))
+    }
+
+    /// Fig. 10's cell: planner `p` at occlusion `level` (%).
+    fn occlusion_cell(&self, p: &str, level: u32) -> Option<Cell> {
+        Cell::of(&self.select(|r| r.planner == p && occlusion_percent(r) == Some(level)))
     }
 
     /// Occlusion levels present, ascending, in percent.
     fn occlusion_levels(&self) -> Vec<u32> {
-        let levels: BTreeSet<u32> = self
-            .runs
-            .iter()
-            .filter_map(|r| r.occlusion.map(|l| (l * 100.0).round() as u32))
-            .collect();
+        let levels: BTreeSet<u32> = self.runs.iter().filter_map(occlusion_percent).collect();
         levels.into_iter().collect()
     }
 
@@ -150,13 +166,8 @@ impl<'a> Report<'a> {
                     .points
                     .iter()
                     .filter_map(|&n| {
-                        let runs = self.select(|r| {
-                            r.planner == p
-                                && r.noise == "normal"
-                                && r.group != "occlusion"
-                                && r.num_points == n
-                        });
-                        Cell::of(&runs)?.effective.map(|e| (f64::from(n), e))
+                        let e = self.points_cell(p, n)?.effective?;
+                        Some((f64::from(n), e))
                     })
                     .collect(),
             })
@@ -180,11 +191,8 @@ impl<'a> Report<'a> {
                     .occlusion_levels()
                     .into_iter()
                     .filter_map(|level| {
-                        let runs = self.select(|r| {
-                            r.planner == p
-                                && r.occlusion.map(|l| (l * 100.0).round() as u32) == Some(level)
-                        });
-                        Cell::of(&runs).map(|c| (f64::from(level), c.server_ms_without_robot))
+                        let c = self.occlusion_cell(p, level)?;
+                        Some((f64::from(level), c.server_ms_without_robot))
                     })
                     .collect(),
             })
@@ -276,13 +284,7 @@ impl<'a> Report<'a> {
         writeln!(out, "|---|---|---|---|---|---|")?;
         for &p in &self.planners {
             for &n in self.points {
-                let runs = self.select(|r| {
-                    r.planner == p
-                        && r.noise == "normal"
-                        && r.group != "occlusion"
-                        && r.num_points == n
-                });
-                if let Some(c) = Cell::of(&runs) {
+                if let Some(c) = self.points_cell(p, n) {
                     writeln!(
                         out,
                         "| {p} | {n} | {} | {} | {} | {:.1} |",
@@ -304,10 +306,7 @@ impl<'a> Report<'a> {
         writeln!(out, "|---|---|---|---|---|---|---|")?;
         for &p in &self.planners {
             for level in self.occlusion_levels() {
-                let runs = self.select(|r| {
-                    r.planner == p && r.occlusion.map(|l| (l * 100.0).round() as u32) == Some(level)
-                });
-                if let Some(c) = Cell::of(&runs) {
+                if let Some(c) = self.occlusion_cell(p, level) {
                     writeln!(
                         out,
                         "| {p} | {level} ({}) | {} | {:.1} | {:.1} | {} | {} |",
