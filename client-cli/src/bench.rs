@@ -23,7 +23,7 @@ pub async fn run(args: &BenchArgs) -> Result<String> {
         let start = Instant::now();
         let response = transport::plan(&args.plan).await?;
         round_trip_ms.push(start.elapsed().as_secs_f64() * 1e3);
-        server_ms.push(response.timings_ms.0.iter().map(|(_, ms)| ms).sum::<f64>());
+        server_ms.push(response.timings_ms.sum());
         grasps = response.grasps.len();
     }
     let transport = if args.plan.grpc {

@@ -183,7 +183,7 @@ fn write_report(out: &mut String, r: &EvaluateResponse) -> std::fmt::Result {
             v.object.map_or_else(|| "-".to_owned(), |o| o.to_string())
         )?;
     }
-    let total: f64 = r.timings_ms.0.iter().map(|(_, ms)| ms).sum();
+    let total: f64 = r.timings_ms.sum();
     writeln!(out, "server time {total:.1} ms")
 }
 

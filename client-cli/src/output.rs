@@ -86,7 +86,7 @@ fn write_table(out: &mut String, r: &dto::PlanResponse) -> std::fmt::Result {
         .iter()
         .map(|(stage, ms)| format!("{stage} {ms:.1}"))
         .collect();
-    let total: f64 = r.timings_ms.0.iter().map(|(_, ms)| ms).sum();
+    let total: f64 = r.timings_ms.sum();
     writeln!(
         out,
         "timings (ms): {} (total {total:.1})",

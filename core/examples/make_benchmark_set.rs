@@ -39,6 +39,13 @@ use grasp_core::scene::{
 };
 use serde_json::{Value, json};
 
+#[path = "common/generated.rs"]
+#[expect(
+    dead_code,
+    reason = "the set lists every differing file: `write` and `matches` only"
+)]
+mod generated;
+
 const YCB_SCENES: u64 = 20;
 const NOISE_SCENES: u64 = 8;
 const PROCEDURAL_SCENES: u64 = 15;
@@ -97,21 +104,20 @@ fn main() -> ExitCode {
     for (name, bytes) in &files {
         let path = out.join(name);
         if check {
-            match std::fs::read(&path) {
-                Ok(existing) if existing == *bytes => {}
-                Ok(_) => {
-                    eprintln!("{} differs from the regenerated file", path.display());
+            // Every differing file is listed, not only the first: 182 files.
+            match generated::matches(&path, bytes) {
+                Ok(true) => {}
+                Ok(false) => {
+                    eprintln!("{} differs from the generator", path.display());
                     differ += 1;
                 }
-                Err(e) => {
-                    eprintln!("cannot read {}: {e}", path.display());
+                Err(message) => {
+                    eprintln!("{message}");
                     differ += 1;
                 }
             }
-        } else if let Err(e) =
-            std::fs::create_dir_all(&out).and_then(|()| std::fs::write(&path, bytes))
-        {
-            return fail(&format!("cannot write {}: {e}", path.display()));
+        } else if let Err(message) = generated::write(&path, bytes) {
+            return fail(&message);
         }
     }
     let total: usize = files.values().map(Vec::len).sum();

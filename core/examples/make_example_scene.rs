@@ -18,6 +18,9 @@ use grasp_core::math::{Point, Real};
 use grasp_core::rng::SplitMix64;
 use grasp_core::scene::{CloudRecord, GeneratorConfig, NoiseLevel, generate, render};
 
+#[path = "common/generated.rs"]
+mod generated;
+
 const SEED: u64 = 15;
 const NOISE_SEED: u64 = 8;
 const SUBSAMPLE_SEED: u64 = 9;
@@ -53,25 +56,8 @@ fn main() -> ExitCode {
     };
     let files = [("scene.ply", ply_bytes), ("scene.json", json.into_bytes())];
     for (name, bytes) in &files {
-        let path = out.join(name);
-        if check {
-            match std::fs::read(&path) {
-                Ok(existing) if existing == *bytes => println!("{} is up to date", path.display()),
-                Ok(_) => {
-                    return fail(&format!(
-                        "{} differs from the regenerated file",
-                        path.display()
-                    ));
-                }
-                Err(e) => return fail(&format!("cannot read {}: {e}", path.display())),
-            }
-        } else {
-            if let Err(e) =
-                std::fs::create_dir_all(&out).and_then(|()| std::fs::write(&path, bytes))
-            {
-                return fail(&format!("cannot write {}: {e}", path.display()));
-            }
-            println!("wrote {} ({} bytes)", path.display(), bytes.len());
+        if let Err(message) = generated::write_or_check(&out.join(name), bytes, check) {
+            return fail(&message);
         }
     }
     ExitCode::SUCCESS

@@ -12,6 +12,9 @@ use std::process::ExitCode;
 
 use grasp_core::scene::{FunctionalKind, build_example};
 
+#[path = "common/generated.rs"]
+mod generated;
+
 fn main() -> ExitCode {
     let mut out = PathBuf::from("examples/functional");
     let mut check = false;
@@ -45,24 +48,8 @@ fn main() -> ExitCode {
             (format!("{name}.task.json"), files.truth_json.into_bytes()),
         ];
         for (file, bytes) in &outputs {
-            let path = out.join(file);
-            if check {
-                match std::fs::read(&path) {
-                    Ok(existing) if existing == *bytes => {
-                        println!("{} is up to date", path.display());
-                    }
-                    Ok(_) => {
-                        return fail(&format!("{} differs from the generator", path.display()));
-                    }
-                    Err(e) => return fail(&format!("cannot read {}: {e}", path.display())),
-                }
-            } else {
-                if let Err(e) =
-                    std::fs::create_dir_all(&out).and_then(|()| std::fs::write(&path, bytes))
-                {
-                    return fail(&format!("cannot write {}: {e}", path.display()));
-                }
-                println!("wrote {} ({} bytes)", path.display(), bytes.len());
+            if let Err(message) = generated::write_or_check(&out.join(file), bytes, check) {
+                return fail(&message);
             }
         }
     }

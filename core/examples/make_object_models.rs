@@ -10,6 +10,9 @@ use std::process::ExitCode;
 
 use grasp_core::scene::{FunctionalKind, object_model_id, object_model_json};
 
+#[path = "common/generated.rs"]
+mod generated;
+
 fn main() -> ExitCode {
     let mut out = PathBuf::from("models/objects");
     let mut check = false;
@@ -34,19 +37,8 @@ fn main() -> ExitCode {
             Err(e) => return fail(&e.to_string()),
         };
         let path = out.join(format!("{}.json", object_model_id(kind)));
-        if check {
-            match std::fs::read_to_string(&path) {
-                Ok(existing) if existing == text => println!("{} is up to date", path.display()),
-                Ok(_) => return fail(&format!("{} differs from the generator", path.display())),
-                Err(e) => return fail(&format!("cannot read {}: {e}", path.display())),
-            }
-        } else {
-            if let Err(e) =
-                std::fs::create_dir_all(&out).and_then(|()| std::fs::write(&path, &text))
-            {
-                return fail(&format!("cannot write {}: {e}", path.display()));
-            }
-            println!("wrote {} ({} bytes)", path.display(), text.len());
+        if let Err(message) = generated::write_or_check(&path, text.as_bytes(), check) {
+            return fail(&message);
         }
     }
     ExitCode::SUCCESS

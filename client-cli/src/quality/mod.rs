@@ -238,7 +238,7 @@ async fn run_one(
         .map(|(_, v)| *v)
         .context("the evaluation has no precision@10")?;
     let energies: Vec<f64> = plan.grasps.iter().filter_map(|g| g.energy_j).collect();
-    let server_ms: f64 = plan.timings_ms.0.iter().map(|(_, ms)| ms).sum();
+    let server_ms: f64 = plan.timings_ms.sum();
     let robot_ms: f64 = plan
         .timings_ms
         .0

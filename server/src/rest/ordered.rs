@@ -17,6 +17,13 @@ impl<V> OrderedMap<V> {
     }
 }
 
+impl OrderedMap<f64> {
+    /// The sum of the values (a response's `timings_ms`: the server's time over all stages).
+    pub fn sum(&self) -> f64 {
+        self.0.iter().map(|(_, v)| v).sum()
+    }
+}
+
 impl<V: Serialize> Serialize for OrderedMap<V> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let mut map = serializer.serialize_map(Some(self.0.len()))?;
