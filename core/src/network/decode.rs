@@ -11,20 +11,57 @@ use crate::network::model::NetworkOutput;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecodeConfig {
-    /// Points scoring below this are no candidates: 0.5 is the decision threshold of a
-    /// BCE-trained probability (eq. 2.3).
+    /// Points scoring below this are no candidates. Below the 0.5 decision threshold of the
+    /// BCE-trained probability (eq. 2.3) on purpose: the ranking orders the survivors by score
+    /// anyway, and the scene filter (eq. 2.12) and the hand placement reject most learned
+    /// grasps, so a plan needs the uncertain ones to fill its `max_grasps` (Contact-GraspNet's
+    /// first threshold is 0.23 for the same reason).
     pub min_score: Real,
-    /// At most this many candidates, best scores first: the scene filter costs ~0.1 ms per
-    /// candidate and the top-M already hold many more than `max_grasps` after NMS (Contact-
-    /// GraspNet keeps a few hundred per scene too).
+    /// At most this many candidates, best scores first: one per input point at N = 1024. The
+    /// hand placement and the scene filter cost ~0.01 ms per learned candidate (measured on
+    /// the example scene: 2.5 ms for 256), so there is no reason to drop points.
     pub max_candidates: usize,
 }
 
 impl Default for DecodeConfig {
     fn default() -> Self {
         Self {
-            min_score: 0.5,
-            max_candidates: 256,
+            min_score: 0.2,
+            max_candidates: 1024,
+        }
+    }
+}
+
+/// A decoded grasp and the input point it was predicted at: a contact of that grasp (the
+/// network's score head says so), on which `planner::geometric::place_hand` re-seats the hand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Candidate {
+    pub grasp: Grasp,
+    pub contact: Point,
+}
+
+/// Turns (rad) of a learned hand about its own closing axis that the pipeline also tries: the
+/// closing axis is the part of the prediction that matters for an antipodal grasp (it follows
+/// the contact normal to ~6° median on the validation set), while the approach about it is the
+/// part a single view constrains least (palm space the camera saw free, table, neighbors), so a
+/// contact whose predicted approach fails the scene constraints keeps the neighboring ones.
+pub const APPROACH_SPINS: [Real; 5] = [
+    0.0,
+    std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_4,
+    std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+];
+
+impl Candidate {
+    /// The learned hand turned by `spin` about its closing axis, its score scaled by
+    /// (1 + cos spin)/2 so that the predicted approach ranks first among equals.
+    pub fn spun(&self, spin: Real) -> Grasp {
+        let turn = Rotation::from_axis_angle(&Vector::x_axis(), spin);
+        Grasp {
+            pose: Pose::from_parts(self.grasp.pose.translation, self.grasp.pose.rotation * turn),
+            score: self.grasp.score * 0.5 * (1.0 + spin.cos()),
+            ..self.grasp
         }
     }
 }
@@ -36,7 +73,7 @@ pub fn decode(
     output: &NetworkOutput,
     gripper: &GripperGeometry,
     config: &DecodeConfig,
-) -> Vec<Grasp> {
+) -> Vec<Candidate> {
     let distinct = distinct_points(input);
     let mut order: Vec<usize> = (0..distinct)
         .filter(|&i| (output.score[i] as Real) >= config.min_score)
@@ -47,8 +84,11 @@ pub fn decode(
         if out.len() == config.max_candidates {
             break;
         }
-        if let Some(g) = grasp_at(input, output, gripper, i) {
-            out.push(g);
+        if let Some(grasp) = grasp_at(input, output, gripper, i) {
+            out.push(Candidate {
+                grasp,
+                contact: input.points[i],
+            });
         }
     }
     out
@@ -135,7 +175,8 @@ mod tests {
         let g = GripperGeometry::default();
         let grasps = decode(&inp, &out, &g, &DecodeConfig::default());
         assert_eq!(grasps.len(), 1);
-        let grasp = grasps[0];
+        assert_eq!(grasps[0].contact, inp.points[3]);
+        let grasp = grasps[0].grasp;
         // The base point is the point plus the offset, and the SPEC base point of the grasp.
         let base = inp.points[3] + Vector::new(0.0, 0.0, -0.02);
         assert!((grasp.base_point(&g) - base).norm() < 1e-6);
@@ -157,7 +198,7 @@ mod tests {
         };
         let grasps = decode(&inp, &out, &GripperGeometry::default(), &config);
         // Points 40..64 repeat 0..24; 39 is NaN; the best distinct ones are 38, 37, ...
-        let scores: Vec<f32> = grasps.iter().map(|g| g.score as f32).collect();
+        let scores: Vec<f32> = grasps.iter().map(|c| c.grasp.score as f32).collect();
         let want: Vec<f32> = [38, 37, 36, 35, 34]
             .iter()
             .map(|i| 0.5 + *i as f32 / 200.0)
@@ -173,5 +214,30 @@ mod tests {
             &config,
         );
         assert!(none.is_empty());
+    }
+
+    #[test]
+    fn a_spun_hand_keeps_its_closing_axis_and_ranks_below_the_prediction() {
+        let inp = input(32, 32);
+        let out = output(32, |i| if i == 3 { 0.9 } else { 0.1 });
+        let c = decode(
+            &inp,
+            &out,
+            &GripperGeometry::default(),
+            &DecodeConfig::default(),
+        )[0];
+        assert_eq!(c.spun(0.0), c.grasp);
+        for spin in APPROACH_SPINS.into_iter().skip(1) {
+            let g = c.spun(spin);
+            assert!((g.closing() - c.grasp.closing()).norm() < 1e-12);
+            let turned = g
+                .approach()
+                .dot(&c.grasp.approach())
+                .clamp(-1.0, 1.0)
+                .acos();
+            assert!((turned - spin.abs()).abs() < 1e-9, "{turned} {spin}");
+            assert!(g.score < c.grasp.score && g.score > 0.0);
+            assert_eq!(g.position(), c.grasp.position());
+        }
     }
 }

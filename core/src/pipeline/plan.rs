@@ -5,7 +5,8 @@ use std::sync::Arc;
 use crate::constraints::scene::{self, Accepted, Contact, SceneConfig};
 use crate::constraints::visibility::{self, VisibilityMap};
 use crate::error::Result;
-use crate::network::{self, IndexingConfig, NetworkInput, NetworkModel, decode::DecodeConfig};
+use crate::network::decode::{APPROACH_SPINS, DecodeConfig};
+use crate::network::{self, IndexingConfig, NetworkInput, NetworkModel};
 use crate::pipeline::preprocess::{
     ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess,
 };
@@ -14,7 +15,9 @@ use crate::pipeline::{
     RejectedLog, Rejections, Timings, focus_samples, locate_task, plan_grasp, resolve_task,
     task_axes, task_filter,
 };
-use crate::planner::{GeometricConfig, SceneView, generate_candidates, generate_with_axes};
+use crate::planner::{
+    GeometricConfig, SceneView, generate_candidates, generate_with_axes, place_hand,
+};
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
 use crate::registration::ModelLibrary;
 use crate::rng::SplitMix64;
@@ -260,7 +263,22 @@ impl Pipeline {
                 })?;
                 let output = timings.measure("inference", || net.run(&input))?;
                 timings.measure("candidates", || {
-                    network::decode::decode(&input, &output, &request.gripper, &self.decode)
+                    let decoded =
+                        network::decode::decode(&input, &output, &request.gripper, &self.decode);
+                    // The network picks the contact and the hand's orientation; GPD's finger
+                    // placement seats the hand on the cloud (`place_hand`: why).
+                    let mut out = Vec::with_capacity(decoded.len() * APPROACH_SPINS.len());
+                    for c in &decoded {
+                        for spin in APPROACH_SPINS {
+                            let hand = c.spun(spin);
+                            match place_hand(&view, &request.gripper, &geometric, &hand, c.contact)
+                            {
+                                Ok(g) => out.push(g),
+                                Err(reason) => rejected.add(reason),
+                            }
+                        }
+                    }
+                    out
                 })
             }
             None => timings.measure("candidates", || {

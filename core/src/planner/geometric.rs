@@ -12,7 +12,7 @@
 
 use crate::grasp::Grasp;
 use crate::gripper::{GripperGeometry, grow_run};
-use crate::math::{Pose, Real, Rotation, UnitVector, Vector, na};
+use crate::math::{Point, Pose, Real, Rotation, UnitVector, Vector, na};
 use crate::pipeline::{RejectReason, Rejections};
 use crate::planner::SceneView;
 use crate::rng::SplitMix64;
@@ -113,9 +113,8 @@ pub fn generate_with_axes(
     }
     let half_depth = 0.5 * gripper.finger_depth;
     let max_w = gripper.max_width;
-    let margin = config.width_margin.max(0.0);
-    // Free space a finger needs beside the object: its thickness, the opening margin and ε.
-    let zone = gripper.finger_thickness + margin + config.clearance.max(0.0);
+    let fit = HandFit::new(gripper, config);
+    let zone = fit.zone;
     let d_min = depths.iter().copied().fold(Real::INFINITY, Real::min);
     let d_max = depths.iter().copied().fold(0.0, Real::max);
     // Radius about the closing axis that holds the fingers' footprint at every rotation and depth.
@@ -173,34 +172,135 @@ pub fn generate_with_axes(
             );
             let rotation = frame(&x, &z);
             for &depth in &depths {
-                // The contact sits at TCP z = tip − depth; the footprint spans [palm face, tip].
-                xs.clear();
-                xs.extend(
-                    slab.iter()
-                        .filter(|(_, zr)| *zr >= depth - gripper.finger_length && *zr <= depth)
-                        .map(|(a, _)| *a),
-                );
-                let Some((lo, hi)) = place(&xs, max_w, zone, config.placement_step) else {
-                    // No opening fits: an object run wider than the stroke, or clutter.
-                    let (run_lo, run_hi) = grow_run(&xs, 0.0, 0.0, zone);
-                    rejections.add(if run_hi - run_lo > max_w {
-                        RejectReason::TooWide
-                    } else {
-                        RejectReason::CollisionCloud
-                    });
-                    continue;
-                };
-                let width = (hi - lo + 2.0 * margin).min(max_w);
-                let origin = p + *x * (0.5 * (lo + hi)) - z * (tip - depth);
-                out.push(Grasp {
-                    pose: Pose::from_parts(na::Translation3::from(origin.coords), rotation),
-                    width,
-                    score: 0.5 * (1.0 + view_cos),
-                });
+                match fit.fit(&slab, depth, &mut xs) {
+                    Ok((center, width)) => {
+                        let origin = p + *x * center - z * (tip - depth);
+                        out.push(Grasp {
+                            pose: Pose::from_parts(na::Translation3::from(origin.coords), rotation),
+                            width,
+                            score: 0.5 * (1.0 + view_cos),
+                        });
+                    }
+                    Err(reason) => rejections.add(reason),
+                }
             }
         }
     }
     out
+}
+
+/// GPD's finger placement for one hand orientation and depth, shared by the sampled hands above
+/// and by [`place_hand`].
+struct HandFit {
+    finger_length: Real,
+    max_w: Real,
+    margin: Real,
+    /// Free space a finger needs beside the object: its thickness, the opening margin and ε.
+    zone: Real,
+    step: Real,
+}
+
+impl HandFit {
+    fn new(gripper: &GripperGeometry, config: &GeometricConfig) -> Self {
+        let margin = config.width_margin.max(0.0);
+        Self {
+            finger_length: gripper.finger_length,
+            max_w: gripper.max_width,
+            margin,
+            zone: gripper.finger_thickness + margin + config.clearance.max(0.0),
+            step: config.placement_step,
+        }
+    }
+
+    /// The hand's offset along the closing axis from the contact and its opening, from the slab
+    /// of points (closing-axis coordinate, approach coordinate) within the fingers' depth of the
+    /// hand's y = 0 plane, contact at the origin. The contact sits at TCP z = tip − depth; the
+    /// footprint spans [palm face, tip].
+    fn fit(
+        &self,
+        slab: &[(Real, Real)],
+        depth: Real,
+        xs: &mut Vec<Real>,
+    ) -> Result<(Real, Real), RejectReason> {
+        xs.clear();
+        xs.extend(
+            slab.iter()
+                .filter(|(_, zr)| *zr >= depth - self.finger_length && *zr <= depth)
+                .map(|(a, _)| *a),
+        );
+        xs.sort_by(Real::total_cmp);
+        let Some((lo, hi)) = place(xs, self.max_w, self.zone, self.step) else {
+            // No opening fits: an object run wider than the stroke, or clutter.
+            let (run_lo, run_hi) = grow_run(xs, 0.0, 0.0, self.zone);
+            return Err(if run_hi - run_lo > self.max_w {
+                RejectReason::TooWide
+            } else {
+                RejectReason::CollisionCloud
+            });
+        };
+        let width = (hi - lo + 2.0 * self.margin).min(self.max_w);
+        Ok((0.5 * (lo + hi), width))
+    }
+}
+
+/// GPD's finger placement for a hand whose orientation another stage chose (the network's
+/// predicted rotation, `network::decode`): the hand keeps `grasp`'s rotation and the depth at
+/// which it holds `contact` (clamped to the configured depths, which keep the contact on the
+/// pads and the palm off the object), slides along its closing axis to the clear placement
+/// that holds the most points with `contact` between the pads, and closes to those points plus
+/// the width margin, exactly as the sampled hands of [`generate_candidates`] do. The grasp's
+/// score is kept. A regressed position is off by ~1–2 cm (the network's validation error), more
+/// than the finger clearance, so without this the fingers of most learned grasps intersect the
+/// cloud; Contact-GraspNet avoids the same error by anchoring its grasps on the contact point.
+pub fn place_hand(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &GeometricConfig,
+    grasp: &Grasp,
+    contact: Point,
+) -> Result<Grasp, RejectReason> {
+    let fit = HandFit::new(gripper, config);
+    let rotation = grasp.pose.rotation;
+    let (x, y, z) = (
+        rotation * Vector::x(),
+        rotation * Vector::y(),
+        rotation * Vector::z(),
+    );
+    let tip = gripper.finger_tip_z;
+    let (d_min, d_max) = config
+        .depths
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= gripper.finger_length)
+        .fold((Real::INFINITY, 0.0 as Real), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
+    if d_min > d_max {
+        return Err(RejectReason::NoContact);
+    }
+    let held_z = (contact - Point::from(grasp.pose.translation.vector)).dot(&z);
+    let depth = (tip - held_z).clamp(d_min, d_max);
+    let half_depth = 0.5 * gripper.finger_depth;
+    let along = fit.max_w + fit.zone;
+    let reach = (gripper.finger_length - depth).max(depth);
+    let radius = (along * along + reach * reach + half_depth * half_depth).sqrt();
+    let points = view.points();
+    let slab: Vec<(Real, Real)> = view
+        .index()
+        .within(&contact, radius)
+        .into_iter()
+        .filter_map(|n| {
+            let d = points[n.index] - contact;
+            (d.dot(&y).abs() <= half_depth).then(|| (d.dot(&x), d.dot(&z)))
+        })
+        .collect();
+    let (center, width) = fit.fit(&slab, depth, &mut Vec::new())?;
+    let origin = contact + x * center - z * (tip - depth);
+    Ok(Grasp {
+        pose: Pose::from_parts(na::Translation3::from(origin.coords), rotation),
+        width,
+        score: grasp.score,
+    })
 }
 
 /// The best clear placement of the open hand over the ascending footprint coordinates `xs`
@@ -350,5 +450,61 @@ mod tests {
             top_down.position()
         );
         assert!((top_down.width - 0.06).abs() < 0.004, "{}", top_down.width);
+    }
+
+    /// A top-down hand over the box's x faces, its origin `dx` off the box center along x and
+    /// `dz` above the top: how a learned grasp's regressed position misses.
+    fn top_down_hand(dx: Real, dz: Real) -> Grasp {
+        // Columns x = +x, y = z × x = +y, z = −z: approach straight down.
+        let m = na::Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0);
+        let rotation = Rotation::from_matrix(&m);
+        Grasp {
+            pose: Pose::from_parts(na::Translation3::new(dx, 0.0, 0.1 + dz), rotation),
+            width: 0.04,
+            score: 0.7,
+        }
+    }
+
+    #[test]
+    fn place_hand_recenters_a_missed_hand_on_the_object_and_keeps_its_orientation() {
+        let (cloud, index) = box_scene().build();
+        let gripper = GripperGeometry::default();
+        let samples: Vec<usize> = (0..cloud.len()).collect();
+        let view = SceneView::new(&cloud, &index, &samples, VIEWPOINT).unwrap();
+        let config = GeometricConfig::default();
+        // The contact: the middle of the +x face, 2 cm below the top.
+        let contact = cloud.points()[index.nearest_one(&Point::new(0.025, 0.0, 0.08)).index];
+        // 1.5 cm off along x (a finger inside the box) and 1 cm high.
+        let missed = top_down_hand(0.015, 0.01);
+        let placed = place_hand(&view, &gripper, &config, &missed, contact).unwrap();
+        assert_eq!(placed.pose.rotation, missed.pose.rotation);
+        assert_eq!(placed.score, missed.score);
+        assert!(placed.position().x.abs() < 0.003, "{:?}", placed.position());
+        assert!((placed.width - 0.06).abs() < 0.004, "{}", placed.width);
+        // The contact sits at a configured depth behind the finger tips.
+        let depth =
+            gripper.finger_tip_z - (contact - Point::from(placed.position())).dot(&-Vector::z());
+        assert!((0.010 - 1e-9..=0.030 + 1e-9).contains(&depth), "{depth}");
+    }
+
+    #[test]
+    fn place_hand_refuses_an_object_wider_than_the_stroke() {
+        let mut b = Builder::new(0.003, 5);
+        b.cuboid(
+            Pose::translation(0.0, 0.0, 0.05),
+            Vector::new(0.06, 0.03, 0.05),
+        );
+        let (cloud, index) = b.build();
+        let samples: Vec<usize> = (0..cloud.len()).collect();
+        let view = SceneView::new(&cloud, &index, &samples, VIEWPOINT).unwrap();
+        let contact = cloud.points()[index.nearest_one(&Point::new(0.06, 0.0, 0.08)).index];
+        let got = place_hand(
+            &view,
+            &GripperGeometry::default(),
+            &GeometricConfig::default(),
+            &top_down_hand(0.0, 0.0),
+            contact,
+        );
+        assert_eq!(got, Err(RejectReason::TooWide));
     }
 }
