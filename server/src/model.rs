@@ -7,9 +7,8 @@
 //! with the loader's message, unless `--allow-geometric-fallback` is set: then the network
 //! planner answers with the geometric planner and reports `model.fallback = true`.
 //!
-//! Shipping the trained network is: commit `models/grasp_net.onnx` and set [`EMBEDDED_MODEL`]
-//! to `Some(include_bytes!("../../models/grasp_net.onnx"))`. Until then no model is embedded
-//! and, without `--model`, `planner: network` falls back to the geometric planner as before.
+//! The embedded model is `models/grasp_net.onnx` (see `models/MODEL_CARD.md`): replacing that
+//! file (and its golden fixture, `core/tests/network_model.rs`) ships a new network.
 
 use std::sync::Arc;
 
@@ -18,9 +17,9 @@ use grasp_core::network::NetworkModel;
 
 use crate::config::Config;
 
-/// The ONNX bytes of the default network, built into the binary. `None` until a trained
-/// model ships (the untrained test fixture must never be the default).
-pub const EMBEDDED_MODEL: Option<&[u8]> = None;
+/// The ONNX bytes of the default network, built into the binary (1.5 MB): the README's main
+/// command needs no model file next to the binary. `None` would serve the geometric planner.
+pub const EMBEDDED_MODEL: Option<&[u8]> = Some(include_bytes!("../../models/grasp_net.onnx"));
 
 /// Loads the configured network: `Ok(None)` means "serve without a network" (none configured
 /// or embedded, or loading failed and the fallback is allowed); `Err` means refuse to start.
@@ -89,10 +88,19 @@ mod tests {
     #[test]
     fn nothing_configured_serves_without_a_network() {
         assert!(load_from(&config(None, false), None).unwrap().is_none());
-        assert!(
-            EMBEDDED_MODEL.is_none(),
-            "ship the trained model, not a fixture"
-        );
+    }
+
+    #[test]
+    fn the_embedded_model_is_the_shipped_trained_network() {
+        let model = load_from(&config(None, false), EMBEDDED_MODEL)
+            .unwrap()
+            .expect("a model is embedded");
+        // Never the untrained test fixture; every plan size the API accepts is built.
+        assert_eq!(model.meta().name, "graspd-contact-graspnet");
+        assert!(model.meta().params > 100_000, "{}", model.meta().params);
+        for n in [512, 720, 1024] {
+            assert!(model.supports(n), "N = {n}");
+        }
     }
 
     #[test]

@@ -16,7 +16,8 @@ use crate::pipeline::{
     task_axes, task_filter,
 };
 use crate::planner::{
-    GeometricConfig, SceneView, generate_candidates, generate_with_axes, place_hand,
+    ContactNeighborhood, GeometricConfig, SceneView, generate_candidates, generate_with_axes,
+    place_hand,
 };
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
 use crate::registration::ModelLibrary;
@@ -269,10 +270,14 @@ impl Pipeline {
                     // placement seats the hand on the cloud (`place_hand`: why).
                     let mut out = Vec::with_capacity(decoded.len() * APPROACH_SPINS.len());
                     for c in &decoded {
+                        let around = ContactNeighborhood::gather(
+                            &view,
+                            &request.gripper,
+                            &geometric,
+                            c.contact,
+                        );
                         for spin in APPROACH_SPINS {
-                            let hand = c.spun(spin);
-                            match place_hand(&view, &request.gripper, &geometric, &hand, c.contact)
-                            {
+                            match place_hand(&around, &request.gripper, &geometric, &c.spun(spin)) {
                                 Ok(g) => out.push(g),
                                 Err(reason) => rejected.add(reason),
                             }

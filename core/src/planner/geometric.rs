@@ -243,21 +243,67 @@ impl HandFit {
     }
 }
 
+/// The cloud around one contact, gathered once for every hand [`place_hand`] tries there: the
+/// offsets of the points within reach of any opening, depth and orientation of the hand.
+#[derive(Debug, Clone)]
+pub struct ContactNeighborhood {
+    contact: Point,
+    offsets: Vec<Vector>,
+}
+
+impl ContactNeighborhood {
+    pub fn gather(
+        view: &SceneView,
+        gripper: &GripperGeometry,
+        config: &GeometricConfig,
+        contact: Point,
+    ) -> Self {
+        let (d_min, d_max) = depth_range(gripper, config);
+        let zone = HandFit::new(gripper, config).zone;
+        // Pads at s ± w/2 for s in [−w/2, w/2], plus the clear zone; the footprint's z extent
+        // at the extreme depths; half the finger depth across.
+        let along = gripper.max_width + zone;
+        let reach = (gripper.finger_length - d_min).max(d_max).max(0.0);
+        let half_depth = 0.5 * gripper.finger_depth;
+        let radius = (along * along + reach * reach + half_depth * half_depth).sqrt();
+        let points = view.points();
+        let offsets = view
+            .index()
+            .within(&contact, radius)
+            .into_iter()
+            .map(|n| points[n.index] - contact)
+            .collect();
+        Self { contact, offsets }
+    }
+}
+
+/// The finite configured depths within the finger length, as (min, max); (∞, 0) when none.
+fn depth_range(gripper: &GripperGeometry, config: &GeometricConfig) -> (Real, Real) {
+    config
+        .depths
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite() && *d > 0.0 && *d <= gripper.finger_length)
+        .fold((Real::INFINITY, 0.0 as Real), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        })
+}
+
 /// GPD's finger placement for a hand whose orientation another stage chose (the network's
 /// predicted rotation, `network::decode`): the hand keeps `grasp`'s rotation and the depth at
-/// which it holds `contact` (clamped to the configured depths, which keep the contact on the
-/// pads and the palm off the object), slides along its closing axis to the clear placement
-/// that holds the most points with `contact` between the pads, and closes to those points plus
-/// the width margin, exactly as the sampled hands of [`generate_candidates`] do. The grasp's
-/// score is kept. A regressed position is off by ~1–2 cm (the network's validation error), more
-/// than the finger clearance, so without this the fingers of most learned grasps intersect the
-/// cloud; Contact-GraspNet avoids the same error by anchoring its grasps on the contact point.
+/// which it holds the neighborhood's contact (clamped to the configured depths, which keep the
+/// contact on the pads and the palm off the object), slides along its closing axis to the clear
+/// placement that holds the most points with the contact between the pads, and closes to those
+/// points plus the width margin, exactly as the sampled hands of [`generate_candidates`] do. The
+/// grasp's score is kept. A regressed position is off by ~1–2 cm (the network's validation
+/// error), more than the finger clearance, so without this the fingers of most learned grasps
+/// intersect the cloud; Contact-GraspNet avoids the same error by anchoring its grasps on the
+/// contact point.
 pub fn place_hand(
-    view: &SceneView,
+    around: &ContactNeighborhood,
     gripper: &GripperGeometry,
     config: &GeometricConfig,
     grasp: &Grasp,
-    contact: Point,
 ) -> Result<Grasp, RejectReason> {
     let fit = HandFit::new(gripper, config);
     let rotation = grasp.pose.rotation;
@@ -267,32 +313,19 @@ pub fn place_hand(
         rotation * Vector::z(),
     );
     let tip = gripper.finger_tip_z;
-    let (d_min, d_max) = config
-        .depths
-        .iter()
-        .copied()
-        .filter(|d| d.is_finite() && *d > 0.0 && *d <= gripper.finger_length)
-        .fold((Real::INFINITY, 0.0 as Real), |(lo, hi), d| {
-            (lo.min(d), hi.max(d))
-        });
+    let (d_min, d_max) = depth_range(gripper, config);
     if d_min > d_max {
         return Err(RejectReason::NoContact);
     }
+    let contact = around.contact;
     let held_z = (contact - Point::from(grasp.pose.translation.vector)).dot(&z);
     let depth = (tip - held_z).clamp(d_min, d_max);
     let half_depth = 0.5 * gripper.finger_depth;
-    let along = fit.max_w + fit.zone;
-    let reach = (gripper.finger_length - depth).max(depth);
-    let radius = (along * along + reach * reach + half_depth * half_depth).sqrt();
-    let points = view.points();
-    let slab: Vec<(Real, Real)> = view
-        .index()
-        .within(&contact, radius)
-        .into_iter()
-        .filter_map(|n| {
-            let d = points[n.index] - contact;
-            (d.dot(&y).abs() <= half_depth).then(|| (d.dot(&x), d.dot(&z)))
-        })
+    let slab: Vec<(Real, Real)> = around
+        .offsets
+        .iter()
+        .filter(|d| d.dot(&y).abs() <= half_depth)
+        .map(|d| (d.dot(&x), d.dot(&z)))
         .collect();
     let (center, width) = fit.fit(&slab, depth, &mut Vec::new())?;
     let origin = contact + x * center - z * (tip - depth);
@@ -476,7 +509,8 @@ mod tests {
         let contact = cloud.points()[index.nearest_one(&Point::new(0.025, 0.0, 0.08)).index];
         // 1.5 cm off along x (a finger inside the box) and 1 cm high.
         let missed = top_down_hand(0.015, 0.01);
-        let placed = place_hand(&view, &gripper, &config, &missed, contact).unwrap();
+        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact);
+        let placed = place_hand(&around, &gripper, &config, &missed).unwrap();
         assert_eq!(placed.pose.rotation, missed.pose.rotation);
         assert_eq!(placed.score, missed.score);
         assert!(placed.position().x.abs() < 0.003, "{:?}", placed.position());
@@ -498,13 +532,9 @@ mod tests {
         let samples: Vec<usize> = (0..cloud.len()).collect();
         let view = SceneView::new(&cloud, &index, &samples, VIEWPOINT).unwrap();
         let contact = cloud.points()[index.nearest_one(&Point::new(0.06, 0.0, 0.08)).index];
-        let got = place_hand(
-            &view,
-            &GripperGeometry::default(),
-            &GeometricConfig::default(),
-            &top_down_hand(0.0, 0.0),
-            contact,
-        );
+        let (gripper, config) = (GripperGeometry::default(), GeometricConfig::default());
+        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact);
+        let got = place_hand(&around, &gripper, &config, &top_down_hand(0.0, 0.0));
         assert_eq!(got, Err(RejectReason::TooWide));
     }
 }

@@ -2,7 +2,9 @@
 
 pub mod geometric;
 
-pub use geometric::{GeometricConfig, generate_candidates, generate_with_axes, place_hand};
+pub use geometric::{
+    ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
+};
 
 use crate::cloud::PointCloud;
 use crate::cloud::index::PointIndex;
