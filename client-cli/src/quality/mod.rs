@@ -8,7 +8,6 @@
 
 mod manifest;
 mod report;
-mod svg;
 
 use std::io::Write as _;
 use std::path::PathBuf;

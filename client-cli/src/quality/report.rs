@@ -11,7 +11,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
 use super::Run;
-use super::svg::{LineChart, Series};
+use grasp_core::plot::{LineChart, Series};
 
 pub struct Report<'a> {
     name: &'a str,
@@ -179,6 +179,8 @@ impl<'a> Report<'a> {
                 x_label: "points (FPS)",
                 y_label: "distinct successful grasps per object",
                 series: fig8,
+                x_range: None,
+                y_range: None,
             }
             .to_svg(),
         ));
@@ -204,6 +206,8 @@ impl<'a> Report<'a> {
                 x_label: "occlusion (% of the target's visible surface)",
                 y_label: "server time without the robot stage (ms)",
                 series: fig10,
+                x_range: None,
+                y_range: None,
             }
             .to_svg(),
         ));

@@ -2,7 +2,7 @@
 //! part (the lever, not the door leaf; the bar, not the cabinet; the handle grip, not the kettle
 //! body), judged against the registered model's part labels placed in the cloud frame.
 
-use crate::math::{Point, Pose, Real};
+use crate::math::{Point, Pose, Real, UnitVector, Vector};
 use crate::scene::functional::FunctionalObject;
 use crate::scene::shape::ObjectShape;
 
@@ -61,6 +61,24 @@ impl PartGeometry {
             .iter()
             .map(|(_, shape, pose)| shape.distance_to_point(pose, p))
             .fold(Real::INFINITY, Real::min)
+    }
+
+    /// The long axis of the functional part, cloud frame, when there is one part and it is
+    /// elongated (a side at least twice each other: the drawer's bar, the kettle's grip, the
+    /// lever); `None` otherwise.
+    pub fn long_axis(&self) -> Option<UnitVector> {
+        let [(_, shape, pose)] = self.parts.as_slice() else {
+            return None;
+        };
+        let half = match shape {
+            // parry's cylinders run along local y.
+            ObjectShape::Cylinder(c) => Vector::new(c.radius, c.half_height, c.radius),
+            ObjectShape::Box(c) => c.half_extents,
+            _ => return None,
+        };
+        let long = half.imax();
+        let elongated = (0..3).all(|k| k == long || half[long] >= 2.0 * half[k]);
+        elongated.then(|| UnitVector::new_normalize(pose.rotation * Vector::ith(long, 1.0)))
     }
 
     /// Whether both pad contacts lie within the tolerance of a functional part: one pad on the
@@ -162,5 +180,18 @@ mod tests {
         assert!(!parts.holds(&[just_out, axis_point]));
         let strict = parts.clone().with_tolerance(0.001);
         assert!(!strict.holds(&[just_in, axis_point]));
+        // The bar runs along the drawer's x; the kettle's grip stands vertical.
+        let along = parts.long_axis().unwrap();
+        assert!(
+            (along.dot(&Vector::x()).abs() - 1.0).abs() < 1e-12,
+            "{along:?}"
+        );
+        let kettle = FunctionalObject::nominal(FunctionalKind::KettleHandle).unwrap();
+        let grip = PartGeometry::new(&kettle, &Pose::identity());
+        let along = grip.long_axis().unwrap();
+        assert!(
+            (along.dot(&Vector::z()).abs() - 1.0).abs() < 1e-12,
+            "{along:?}"
+        );
     }
 }

@@ -35,6 +35,8 @@ pub struct Evaluator<'a> {
     bounds: Vec<ParryAabb>,
     gripper: GripperGeometry,
     config: EvalConfig,
+    /// The rigid body of each object (`bodies[i]` for `objects[i]`; by default its own label).
+    bodies: Vec<Label>,
 }
 
 impl<'a> Evaluator<'a> {
@@ -71,7 +73,30 @@ impl<'a> Evaluator<'a> {
             bounds,
             gripper,
             config,
+            bodies: objects.iter().map(|o| o.label).collect(),
         })
+    }
+
+    /// Declares each group of labels the parts of one rigid body (a functional object's
+    /// primitives: the lever, its neck and rose, the leaf). The parts stay separate shapes, so
+    /// every inside test is exact (a union mesh's is not at the joints), but a finger touching
+    /// two parts of one body at once holds that body rather than being wedged between two
+    /// objects, and pads on two parts of it closed on one object. A pad's contact is on the
+    /// part it met first in scene order.
+    pub fn with_rigid_groups(mut self, groups: &[Vec<Label>]) -> Self {
+        for (i, o) in self.objects.iter().enumerate() {
+            if let Some(group) = groups.iter().find(|g| g.contains(&o.label)) {
+                self.bodies[i] = group.iter().copied().min().unwrap_or(o.label);
+            }
+        }
+        self
+    }
+
+    fn body_of(&self, label: Label) -> Label {
+        self.objects
+            .iter()
+            .position(|o| o.label == label)
+            .map_or(label, |i| self.bodies[i])
     }
 
     pub fn gripper(&self) -> &GripperGeometry {
@@ -165,7 +190,8 @@ impl<'a> Evaluator<'a> {
             self.contact(&pose, side, locked.pad_x[i], label)
         });
         let width = locked.pad_x[1] - locked.pad_x[0];
-        Ok(if locked.objects[0] == locked.objects[1] {
+        let bodies = locked.objects.map(|l| l.map(|l| self.body_of(l)));
+        Ok(if bodies[0] == bodies[1] {
             ClosingOutcome::Closed { contacts, width }
         } else {
             ClosingOutcome::DifferentObjects(contacts)
@@ -180,7 +206,7 @@ impl<'a> Evaluator<'a> {
             return Ok(Touch::Collision(Some(Obstacle::Table)));
         }
         let aabb = cuboid.compute_aabb(pose);
-        let mut hit: Option<Label> = None;
+        let mut hit: Option<(Label, Label)> = None;
         for &i in candidates {
             let o = &self.objects[i];
             if !aabb.intersects(&self.bounds[i])
@@ -188,13 +214,15 @@ impl<'a> Evaluator<'a> {
             {
                 continue;
             }
-            if hit.is_some() {
+            match hit {
+                // Another part of the body already touched.
+                Some((_, body)) if body == self.bodies[i] => {}
                 // Wedged against two objects at once.
-                return Ok(Touch::Collision(Some(Obstacle::Object(o.label))));
+                Some(_) => return Ok(Touch::Collision(Some(Obstacle::Object(o.label)))),
+                None => hit = Some((o.label, self.bodies[i])),
             }
-            hit = Some(o.label);
         }
-        Ok(hit.map_or(Touch::Free, |l| Touch::Object(Some(l))))
+        Ok(hit.map_or(Touch::Free, |(l, _)| Touch::Object(Some(l))))
     }
 
     /// The patch a locked pad touches on object `label`: rays from a grid over the pad face along

@@ -109,12 +109,26 @@ pub fn sample(
     config: &GroundTruthConfig,
     seed: u64,
 ) -> Result<Vec<GroundTruthGrasp>> {
+    sample_objects(evaluator, |_| true, config, seed)
+}
+
+/// [`sample`] for the objects whose label `wanted` accepts (the task benchmark's functional
+/// parts); the others are skipped but still draw their seed, so an object's grasps are the
+/// same as in [`sample`]. The evaluator still closes against every object.
+pub fn sample_objects(
+    evaluator: &Evaluator,
+    wanted: impl Fn(Label) -> bool,
+    config: &GroundTruthConfig,
+    seed: u64,
+) -> Result<Vec<GroundTruthGrasp>> {
     config.validate()?;
     let mut rng = SplitMix64::new(seed);
     let mut out = Vec::new();
     for object in evaluator.objects() {
         let mut object_rng = rng.fork();
-        sample_object(evaluator, object, config, &mut object_rng, &mut out)?;
+        if wanted(object.label) {
+            sample_object(evaluator, object, config, &mut object_rng, &mut out)?;
+        }
     }
     Ok(out)
 }

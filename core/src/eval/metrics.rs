@@ -188,17 +188,10 @@ pub fn compute(
             0.0
         }
     });
-    let same_object = |pred: Option<Label>, gt: Label| pred.is_none_or(|p| p == gt);
     let coverage = has_gt.then(|| {
         let covered = ground_truth
             .iter()
-            .filter(|gt| {
-                good.iter().any(|(g, o)| {
-                    same_object(*o, gt.object_label)
-                        && center_distance(&g.pose, &gt.grasp.pose) <= config.coverage_distance
-                        && symmetric_angle(&g.pose, &gt.grasp.pose) <= config.coverage_angle
-                })
-            })
+            .filter(|gt| good.iter().any(|(g, o)| covers(config, g, *o, gt)))
             .count();
         covered as Real / ground_truth.len() as Real
     });
@@ -235,6 +228,21 @@ pub fn compute(
         effective_grasps,
         effective_grasps_mean,
     })
+}
+
+/// Whether the successful prediction `grasp` on `object` (`None`: an unlabeled cloud, any
+/// object) covers the ground-truth grasp `gt` (SPEC coverage): the same object, centers within
+/// `coverage_distance` and a symmetric rotation angle within `coverage_angle`. The one matching
+/// rule of coverage here and of the task benchmark's recall (`eval::pr_curve`).
+pub fn covers(
+    config: &MetricsConfig,
+    grasp: &Grasp,
+    object: Option<Label>,
+    gt: &GroundTruthGrasp,
+) -> bool {
+    object.is_none_or(|o| o == gt.object_label)
+        && center_distance(&grasp.pose, &gt.grasp.pose) <= config.coverage_distance
+        && symmetric_angle(&grasp.pose, &gt.grasp.pose) <= config.coverage_angle
 }
 
 /// Per successful prediction, the symmetric rotation angle to its nearest ground-truth grasp on

@@ -143,13 +143,22 @@ pub fn focus_samples(
 /// camera, so few of its hands close across the bar the way the task pushes or pulls it.
 /// `closing`: x = f_req itself (the hands turn about it, approaching in the plane ⟂ f_req);
 /// `pads` and `retract`: the contact normal made ⟂ f_req (y = f_req, resp. z = −f_req, then
-/// lie in the plane the hands turn in), skipped where the normal runs along f_req.
+/// lie in the plane the hands turn in), skipped where the normal runs along f_req; and made ⟂
+/// the registered part's long axis too, where that is not f_req (the drawer's bar): kNN normals
+/// on a 10–14 mm bar lean along it, and a closing axis 13–30° off perpendicular to a bar puts
+/// the pads on its opposite ends, which fails force closure at μ = 0.8 (the task benchmark's
+/// drawer grasps before this).
 pub fn task_axes(
     geometry: &TaskGeometry,
     samples: &[usize],
     normals: &[Vector],
 ) -> Vec<(usize, UnitVector)> {
     let f = geometry.frame.force_direction;
+    let across = geometry
+        .parts
+        .as_ref()
+        .and_then(PartGeometry::long_axis)
+        .and_then(|a| UnitVector::try_new(a.into_inner() - f.into_inner() * a.dot(&f), 1e-3));
     samples
         .iter()
         .filter_map(|&i| {
@@ -157,7 +166,11 @@ pub fn task_axes(
                 ForceAxis::Closing => Some(f),
                 ForceAxis::Pads | ForceAxis::Retract => {
                     let n = normals.get(i)?;
-                    UnitVector::try_new(n - f.into_inner() * n.dot(&f), 1e-3)
+                    let mut v = n - f.into_inner() * n.dot(&f);
+                    if let Some(a) = across {
+                        v -= a.into_inner() * v.dot(&a);
+                    }
+                    UnitVector::try_new(v, 1e-3)
                 }
             };
             axis.map(|a| (i, a))

@@ -76,7 +76,11 @@ fn check_against_truth(example: &Example, response: &PlanResponse) -> usize {
     let truth = FunctionalTruth::from_json(example.truth).unwrap();
     let descriptor = TaskDescriptor::builtin(example.kind);
     let gripper = GripperGeometry::default();
-    let evaluator = Evaluator::new(&scene, gripper, EvalConfig::default()).unwrap();
+    // The object's parts are one rigid body: a pad on the bar and its post holds the pull.
+    let parts: Vec<_> = truth.parts.iter().map(|(_, label, _)| *label).collect();
+    let evaluator = Evaluator::new(&scene, gripper, EvalConfig::default())
+        .unwrap()
+        .with_rigid_groups(&[parts]);
     let functional = truth.functional_labels();
     let mut closed = 0;
     for (i, g) in response.grasps.iter().enumerate() {

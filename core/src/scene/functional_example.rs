@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, UnitVector, Vector, pose_from_row_major, pose_to_row_major};
 use crate::rng::SplitMix64;
 use crate::scene::functional::{FunctionalKind, TaskFrame};
-use crate::scene::functional_scene::generate_functional;
+use crate::scene::functional_scene::{FunctionalScene, generate_functional};
 use crate::scene::generate::GeneratorConfig;
 use crate::scene::json::CloudRecord;
 use crate::scene::noise::NoiseLevel;
@@ -47,7 +47,9 @@ fn seeds(kind: FunctionalKind) -> (u64, u64, u64) {
 /// on an unobserved face only at a silhouette, with the closing axis within 30° of
 /// perpendicular to the line of sight (`constraints::scene`). The kettle's grip is closed on
 /// horizontally, which a camera at 35–50° sees edge-on.
-fn config(kind: FunctionalKind) -> GeneratorConfig {
+/// The task benchmark (`core/examples/task_benchmark.rs`) draws its cameras from the same
+/// ranges, for the same reason.
+pub fn example_config(kind: FunctionalKind) -> GeneratorConfig {
     let elevation_deg = match kind {
         FunctionalKind::DoorHandle | FunctionalKind::DrawerPull => (20.0, 28.0),
         FunctionalKind::KettleHandle => (35.0, 50.0),
@@ -80,6 +82,23 @@ impl FunctionalTruth {
             .filter(|(_, _, f)| *f)
             .map(|(_, l, _)| *l)
             .collect()
+    }
+
+    /// The truth of a generated scene, in its camera frame.
+    pub fn of(fs: &FunctionalScene) -> Self {
+        let to_camera = fs.scene.camera.pose.inverse();
+        Self {
+            kind: fs.object.kind,
+            object_pose: to_camera * fs.object_pose,
+            task_frame: fs.task.transformed(&to_camera),
+            parts: fs
+                .object
+                .parts
+                .iter()
+                .zip(&fs.part_labels)
+                .map(|(p, l)| (p.name.to_owned(), *l, p.functional))
+                .collect(),
+        }
     }
 
     pub fn to_json(&self) -> String {
@@ -182,7 +201,7 @@ pub struct ExampleFiles {
 /// The example of `kind`, deterministic.
 pub fn build_example(kind: FunctionalKind) -> Result<ExampleFiles> {
     let (seed, noise_seed, subsample_seed) = seeds(kind);
-    let fs = generate_functional(seed, kind, &config(kind))?;
+    let fs = generate_functional(seed, kind, &example_config(kind))?;
     let frame = render(&fs.scene, NoiseLevel::Normal, noise_seed)?;
     let cloud = frame.back_project();
     let rendered = cloud.points.len();
@@ -243,19 +262,7 @@ pub fn build_example(kind: FunctionalKind) -> Result<ExampleFiles> {
              {subsample_seed}), image order kept; binary little-endian float32 x y z"
         ),
     };
-    let to_camera = fs.scene.camera.pose.inverse();
-    let truth = FunctionalTruth {
-        kind,
-        object_pose: to_camera * fs.object_pose,
-        task_frame: fs.task.transformed(&to_camera),
-        parts: fs
-            .object
-            .parts
-            .iter()
-            .zip(&fs.part_labels)
-            .map(|(p, l)| (p.name.to_owned(), *l, p.functional))
-            .collect(),
-    };
+    let truth = FunctionalTruth::of(&fs);
     Ok(ExampleFiles {
         ply: ply::encode_binary_le(&points, None),
         scene_json: fs.scene.in_camera_frame().to_json(Some(&record)),

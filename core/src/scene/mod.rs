@@ -24,7 +24,7 @@ pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame};
-pub use functional_example::{ExampleFiles, FunctionalTruth, build_example};
+pub use functional_example::{ExampleFiles, FunctionalTruth, build_example, example_config};
 pub use functional_model::{object_model_id, object_model_json};
 pub use functional_scene::{FunctionalScene, generate_functional};
 pub use generate::{GeneratorConfig, ObjectSource, generate, generate_with};

@@ -1,20 +1,27 @@
 //! A small line chart written as SVG text (axes, "nice" ticks, one polyline with markers per
 //! series, a legend). Plotting crates need a font backend to lay out text; an SVG viewer lays
-//! out `<text>` itself, so plain markup is enough for the report's figures.
+//! out `<text>` itself, so plain markup is enough for the reports' figures (`grasp-cli`'s quality
+//! report, the task benchmark's precision–recall curves).
 
 use std::fmt::Write as _;
 
+#[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     pub name: String,
     /// (x, y), drawn in order.
     pub points: Vec<(f64, f64)>,
 }
 
+#[derive(Debug, Clone, PartialEq)]
 pub struct LineChart<'a> {
     pub title: &'a str,
     pub x_label: &'a str,
     pub y_label: &'a str,
     pub series: Vec<Series>,
+    /// Fixed axis ranges (a precision–recall plot spans [0, 1] × [0, 1] whatever its data);
+    /// `None`: x spans the data, y spans 0 to the data's maximum plus 5%.
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
 }
 
 const WIDTH: f64 = 640.0;
@@ -76,10 +83,12 @@ impl LineChart<'_> {
             let y_hi = all.iter().map(|p| p.1).fold(0.0, f64::max);
             (x_lo, x_hi.max(x_lo + 1e-9), y_hi.max(1e-9))
         };
+        let (x_lo, x_hi) = self.x_range.unwrap_or((x_lo, x_hi));
+        let (y_lo, y_hi) = self.y_range.unwrap_or((0.0, y_hi * 1.05));
         let x_ticks = ticks(x_lo, x_hi, 6);
-        let y_ticks = ticks(0.0, y_hi * 1.05, 5);
+        let y_ticks = ticks(y_lo, y_hi, 5);
         let (x0, x1) = (x_ticks[0], *x_ticks.last().unwrap_or(&x_hi));
-        let (y0, y1) = (0.0, *y_ticks.last().unwrap_or(&y_hi));
+        let (y0, y1) = (y_ticks[0], *y_ticks.last().unwrap_or(&y_hi));
         let plot_w = WIDTH - LEFT - RIGHT;
         let plot_h = HEIGHT - TOP - BOTTOM;
         let px = |x: f64| LEFT + (x - x0) / (x1 - x0).max(1e-12) * plot_w;
@@ -206,6 +215,8 @@ mod tests {
                 name: "s".into(),
                 points: vec![(0.0, 1.0), (25.0, 3.0), (50.0, 2.0)],
             }],
+            x_range: None,
+            y_range: None,
         };
         let svg = chart.to_svg();
         assert_eq!(svg.matches("<circle").count(), 3);
@@ -214,5 +225,18 @@ mod tests {
             let x: f64 = c.split('"').next().unwrap().parse().unwrap();
             assert!((LEFT..=WIDTH - RIGHT).contains(&x), "{x}");
         }
+        // A fixed [0, 1] range: (0.5, 0.5) is drawn in the middle of the plot.
+        let unit = LineChart {
+            series: vec![Series {
+                name: "pr".into(),
+                points: vec![(0.5, 0.5)],
+            }],
+            x_range: Some((0.0, 1.0)),
+            y_range: Some((0.0, 1.0)),
+            ..chart
+        };
+        let svg = unit.to_svg();
+        let middle_x = LEFT + 0.5 * (WIDTH - LEFT - RIGHT);
+        assert!(svg.contains(&format!("cx=\"{middle_x:.1}\"")), "{svg}");
     }
 }
