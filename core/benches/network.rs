@@ -1,6 +1,8 @@
 //! The network stages at N = 1024 (SPEC step 3): the Rust neighborhood indexing (ball queries
-//! and 3-NN of models/NETWORK_CONTRACT.md) and tract inference of the committed UNTRAINED
-//! fixture model (46 k parameters; it measures the runtime, not the shipped network):
+//! and 3-NN of models/NETWORK_CONTRACT.md), tract inference of the committed UNTRAINED fixture
+//! model (46 k parameters; the runtime alone) and of the shipped network
+//! (`models/grasp_net.onnx`), plus any other export named by `GRASPD_BENCH_MODEL` (the width
+//! comparison of models/MODEL_CARD.md):
 //! `cargo bench -p grasp-core --bench network -- --warm-up-time 1 --measurement-time 3`.
 //!
 //! The input is the committed golden sample: 1024 FPS points of a rendered training scene.
@@ -47,9 +49,28 @@ fn main() {
         xyz,
         normals_f32: normals,
     };
-    let model = NetworkModel::from_path(&fixture("net_untrained.onnx")).unwrap();
-    c.bench_function("tract_inference_1024_untrained_fixture", |b| {
-        b.iter(|| model.run(black_box(&input)).unwrap())
-    });
+    let shipped =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models/grasp_net.onnx");
+    let mut models = vec![
+        (
+            "untrained_fixture".to_owned(),
+            fixture("net_untrained.onnx"),
+        ),
+        ("shipped".to_owned(), shipped),
+    ];
+    if let Some(path) = std::env::var_os("GRASPD_BENCH_MODEL") {
+        let path = std::path::PathBuf::from(path);
+        let stem = path
+            .file_stem()
+            .map_or("extra".into(), |s| s.to_string_lossy().into_owned());
+        models.push((stem, path));
+    }
+    for (name, path) in models {
+        let model =
+            NetworkModel::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        c.bench_function(&format!("tract_inference_1024/{name}"), |b| {
+            b.iter(|| model.run(black_box(&input)).unwrap())
+        });
+    }
     c.final_summary();
 }

@@ -7,7 +7,7 @@ Legacy TorchScript exporter at opset 17 (dynamo=False): the most reliable path i
 (NOTES-network.md: the dynamo exporter writes opset 18 when asked for 17 and its optimizer dropped
 a +1e-8 guard). Dynamic B and N (and S1, S2 with them); K1, K2 are fixed by the checkpoint.
 After export, onnxruntime is run against PyTorch on a real data batch (when --data is given) and
-on random-index batches at N = 512, 720, 1024, and must agree to 1e-5. The contract version,
+on random-index batches at N = 512, 720, 1024, and must agree to 1e-4 (the tolerance of issue 4; the w100 run of train-v2 measured 3.1e-5 on the data batch). The contract version,
 geometry (r, K), width and parameter count are written as ONNX metadata_props.
 """
 
@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from model import CONTRACT_VERSION, INPUT_NAMES, OUTPUT_NAMES, GraspNet, parameter_count  # noqa: E402
 
-TOLERANCE = 1e-5
+TOLERANCE = 1e-4
 DYNAMIC_AXES = {
     "xyz": {0: "B", 1: "N"},
     "normals": {0: "B", 1: "N"},
@@ -142,11 +142,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--data", help="shard directory for the real-batch check")
     p.add_argument("--name", default="graspd-contact-graspnet")
     p.add_argument(
+        "--version",
+        help="the model.version the API reports (default: <data dir name>-w<width>-e<epoch>, "
+        "e.g. train-v2-w1.0-e18)",
+    )
+    p.add_argument(
         "--tolerance",
         type=float,
         default=TOLERANCE,
         help="max |onnxruntime - torch| allowed on every output (float32 accumulation order "
-        "differs; measured ~6e-6 on quat for a trained width-1.0 model)",
+        "differs; measured 3.1e-5 on a real batch for the shipped width-1.0 model)",
     )
     args = p.parse_args(argv)
     torch.set_num_threads(1)
@@ -154,6 +159,8 @@ def main(argv: list[str] | None = None) -> int:
     cfg = model.config
     metadata = {
         "name": args.name,
+        "version": args.version
+        or f"{Path(args.data).name + '-' if args.data else ''}w{cfg['width']}-e{ckpt.get('epoch')}",
         "contract_version": str(CONTRACT_VERSION),
         "r1": repr(cfg["r1"]),
         "K1": str(cfg["k1"]),

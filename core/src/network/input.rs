@@ -27,10 +27,22 @@ pub struct NetworkInput {
 impl NetworkInput {
     /// Builds the input of `n` points from a preprocessed object cloud.
     pub fn new(objects: &ObjectCloud, n: usize, config: &IndexingConfig) -> Result<Self> {
+        Self::from_samples(objects, &objects.samples, n, config)
+    }
+
+    /// Builds the input from `samples`, indices into `objects.cloud` in FPS order
+    /// (prefix-consistent), instead of the cloud's own FPS samples: a functional plan feeds the
+    /// FPS of the points around the registered part (`pipeline::focus_samples`).
+    pub fn from_samples(
+        objects: &ObjectCloud,
+        samples: &[usize],
+        n: usize,
+        config: &IndexingConfig,
+    ) -> Result<Self> {
         let normals = objects.cloud.normals().ok_or_else(|| {
             Error::Internal("the network needs normals; preprocessing estimates them".into())
         })?;
-        if objects.samples.is_empty() {
+        if samples.is_empty() {
             return Err(Error::Internal("no FPS samples for the network".into()));
         }
         if !(indexing::MIN_POINTS..=indexing::MAX_POINTS).contains(&n) {
@@ -43,9 +55,7 @@ impl NetworkInput {
                 ),
             ));
         }
-        let source: Vec<usize> = (0..n)
-            .map(|i| objects.samples[i % objects.samples.len()])
-            .collect();
+        let source: Vec<usize> = (0..n).map(|i| samples[i % samples.len()]).collect();
         let points: Vec<Point> = source.iter().map(|&i| objects.cloud.points()[i]).collect();
         let normals: Vec<Vector> = source.iter().map(|&i| normals[i]).collect();
         let centroid =

@@ -64,9 +64,11 @@ pub struct PlanSwitches {
     pub task_constraints: bool,
     /// UR5 reachability, joints and energy of each returned grasp.
     pub robot: bool,
-    /// For a functional task with a registered part, the geometric planner samples its contacts
-    /// around the functional part ([`crate::pipeline::focus_samples`]); only with the task
-    /// constraints on (the other arms see the whole scene, as the paper's network does).
+    /// For a functional task with a registered part, the planner samples around the functional
+    /// part ([`crate::pipeline::focus_samples`]): the geometric planner's contacts, and the
+    /// network's N input points (an FPS over a door leaf leaves a few points on the lever); only
+    /// with the task constraints on (the other arms see the whole scene, as the paper's network
+    /// does).
     pub focus_sampling: bool,
 }
 
@@ -236,8 +238,8 @@ impl Pipeline {
                 geometry
             }
         };
-        let focused = match (&geometry, network) {
-            (Some(g), None) if switches.task_constraints && switches.focus_sampling => timings
+        let focused = match &geometry {
+            Some(g) if switches.task_constraints && switches.focus_sampling => timings
                 .measure("task_focus", || {
                     focus_samples(g, objects.points(), request.num_points, &mut rng)
                 })?,
@@ -260,7 +262,12 @@ impl Pipeline {
         let candidates = match network {
             Some(net) => {
                 let input = timings.measure("network_indexing", || {
-                    NetworkInput::new(&view_objects, request.num_points, &self.indexing)
+                    NetworkInput::from_samples(
+                        &view_objects,
+                        focused.as_deref().unwrap_or(&view_objects.samples),
+                        request.num_points,
+                        &self.indexing,
+                    )
                 })?;
                 let output = timings.measure("inference", || net.run(&input))?;
                 timings.measure("candidates", || {
