@@ -17,9 +17,11 @@ pub struct DecodeConfig {
     /// grasps, so a plan needs the uncertain ones to fill its `max_grasps` (Contact-GraspNet's
     /// first threshold is 0.23 for the same reason).
     pub min_score: Real,
-    /// At most this many candidates, best scores first: one per input point at N = 1024. The
-    /// hand placement and the scene filter cost ~0.01 ms per learned candidate (measured on
-    /// the example scene: 2.5 ms for 256), so there is no reason to drop points.
+    /// At most this many candidates, best scores first: one per input point at N = 1024. Few
+    /// views have more than a few hundred points above `min_score`: capping at 384 changed the
+    /// TEST benchmark's P@10 from 57.1 to 56.9 % and its mean plan time only from 80.1 to
+    /// 77.2 ms (`scripts/bench-quality.sh … --planners network --points 1024`, shipped model),
+    /// so no point is dropped.
     pub max_candidates: usize,
 }
 
