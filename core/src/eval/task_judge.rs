@@ -171,22 +171,9 @@ impl<'a> TaskJudge<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{Pose, Real, Rotation, Vector, na};
+    use crate::eval::fixtures::{box_on_table, scene as on_table};
+    use crate::math::{Pose, Rotation, Vector, na};
     use crate::scene::functional::{FunctionalKind, FunctionalObject};
-    use crate::scene::{Camera, ObjectShape, SceneFrame, SceneObject, Table};
-
-    fn on_table(objects: Vec<SceneObject>) -> Scene {
-        Scene {
-            frame: SceneFrame::Table,
-            seed: 0,
-            table: Table {
-                pose: Pose::identity(),
-                half_extents: Vector::new(0.5, 0.4, 0.02),
-            },
-            objects,
-            camera: Camera::spec(Pose::identity()),
-        }
-    }
 
     /// The nominal door alone on a table, in the table frame; (all part labels, functional).
     fn door() -> (Scene, FunctionalObject, (Vec<Label>, Vec<Label>)) {
@@ -195,6 +182,23 @@ mod tests {
         let parts = objects.iter().map(|o| o.label).collect();
         let functional = object.functional_parts().map(|i| i as Label + 1).collect();
         (on_table(objects), object, (parts, functional))
+    }
+
+    /// The door task's judge of [`door`]'s scene.
+    fn door_judge<'a>(
+        scene: &'a Scene,
+        object: &FunctionalObject,
+        labels: (Vec<Label>, Vec<Label>),
+    ) -> TaskJudge<'a> {
+        TaskJudge::new(
+            scene,
+            TaskDescriptor::builtin(FunctionalKind::DoorHandle),
+            object.task,
+            labels,
+            GripperGeometry::default(),
+            EvalConfig::default(),
+        )
+        .unwrap()
     }
 
     /// Closing along `closing`, approaching along `approach`, at `at`.
@@ -211,15 +215,7 @@ mod tests {
     #[test]
     fn a_lever_grasp_serves_the_task_and_the_same_hand_turned_or_moved_does_not() {
         let (scene, object, labels) = door();
-        let judge = TaskJudge::new(
-            &scene,
-            TaskDescriptor::builtin(FunctionalKind::DoorHandle),
-            object.task,
-            labels,
-            GripperGeometry::default(),
-            EvalConfig::default(),
-        )
-        .unwrap();
+        let judge = door_judge(&scene, &object, labels);
         let lever = object.parts.iter().find(|p| p.name == "lever").unwrap();
         let far_end = lever.shape.aabb(&lever.pose).mins.x;
         // Vertical closing across the lever 2 cm in from its free end, approaching the door.
@@ -257,15 +253,7 @@ mod tests {
     fn task_ground_truth_lies_on_the_functional_part_and_passes_its_own_judgement() {
         let (scene, object, labels) = door();
         let functional = labels.1.clone();
-        let judge = TaskJudge::new(
-            &scene,
-            TaskDescriptor::builtin(FunctionalKind::DoorHandle),
-            object.task,
-            labels,
-            GripperGeometry::default(),
-            EvalConfig::default(),
-        )
-        .unwrap();
+        let judge = door_judge(&scene, &object, labels);
         let config = GroundTruthConfig {
             samples_per_object: 24,
             ..GroundTruthConfig::default()
@@ -286,13 +274,11 @@ mod tests {
     fn two_parts_of_one_body_touched_at_once_are_held_not_a_collision() {
         // Two 2 cm cubes side by side, touching: a top-down hand closing along y over their seam
         // meets both with each pad in the same step.
-        let cube = |label: Label, x: Real| SceneObject {
-            label,
-            name: format!("part_{label}"),
-            shape: ObjectShape::cuboid(Vector::new(0.01, 0.01, 0.01)).unwrap(),
-            pose: Pose::translation(x, 0.0, 0.01),
-        };
-        let scene = on_table(vec![cube(1, -0.01), cube(2, 0.01)]);
+        let half = Vector::new(0.01, 0.01, 0.01);
+        let scene = on_table(vec![
+            box_on_table(1, -0.01, 0.0, half),
+            box_on_table(2, 0.01, 0.0, half),
+        ]);
         let hand = grasp(Vector::new(0.0, 0.0, 0.015), Vector::y(), -Vector::z());
         let config = EvalConfig::default();
         let plain = Evaluator::new(&scene, GripperGeometry::default(), config).unwrap();

@@ -101,12 +101,7 @@ pub fn generate_with_axes(
     rejections: &mut Rejections,
 ) -> Vec<Grasp> {
     let points = view.points();
-    let depths: Vec<Real> = config
-        .depths
-        .iter()
-        .copied()
-        .filter(|d| d.is_finite() && *d > 0.0 && *d <= gripper.finger_length)
-        .collect();
+    let depths: Vec<Real> = usable_depths(gripper, config).collect();
     let steps = config.approaches.max(1);
     if depths.is_empty() {
         return Vec::new();
@@ -115,8 +110,7 @@ pub fn generate_with_axes(
     let max_w = gripper.max_width;
     let fit = HandFit::new(gripper, config);
     let zone = fit.zone;
-    let d_min = depths.iter().copied().fold(Real::INFINITY, Real::min);
-    let d_max = depths.iter().copied().fold(0.0, Real::max);
+    let (d_min, d_max) = depth_range(gripper, config);
     // Radius about the closing axis that holds the fingers' footprint at every rotation and depth.
     let reach_z = (gripper.finger_length - d_min).max(d_max);
     let r_axis_sq = reach_z * reach_z + half_depth * half_depth;
@@ -214,8 +208,8 @@ impl HandFit {
 
     /// The hand's offset along the closing axis from the contact and its opening, from the slab
     /// of points (closing-axis coordinate, approach coordinate) within the fingers' depth of the
-    /// hand's y = 0 plane, contact at the origin. The contact sits at TCP z = tip − depth; the
-    /// footprint spans [palm face, tip].
+    /// hand's y = 0 plane, contact at the origin, ascending in the closing-axis coordinate. The
+    /// contact sits at TCP z = tip − depth; the footprint spans [palm face, tip].
     fn fit(
         &self,
         slab: &[(Real, Real)],
@@ -228,7 +222,6 @@ impl HandFit {
                 .filter(|(_, zr)| *zr >= depth - self.finger_length && *zr <= depth)
                 .map(|(a, _)| *a),
         );
-        xs.sort_by(Real::total_cmp);
         let Some((lo, hi)) = place(xs, self.max_w, self.zone, self.step) else {
             // No opening fits: an object run wider than the stroke, or clutter.
             let (run_lo, run_hi) = grow_run(xs, 0.0, 0.0, self.zone);
@@ -277,16 +270,23 @@ impl ContactNeighborhood {
     }
 }
 
-/// The finite configured depths within the finger length, as (min, max); (∞, 0) when none.
-fn depth_range(gripper: &GripperGeometry, config: &GeometricConfig) -> (Real, Real) {
+/// The configured depths a hand can use: finite, positive, within the finger length.
+fn usable_depths<'a>(
+    gripper: &'a GripperGeometry,
+    config: &'a GeometricConfig,
+) -> impl Iterator<Item = Real> + 'a {
     config
         .depths
         .iter()
         .copied()
         .filter(|d| d.is_finite() && *d > 0.0 && *d <= gripper.finger_length)
-        .fold((Real::INFINITY, 0.0 as Real), |(lo, hi), d| {
-            (lo.min(d), hi.max(d))
-        })
+}
+
+/// The [`usable_depths`] as (min, max); (∞, 0) when none.
+fn depth_range(gripper: &GripperGeometry, config: &GeometricConfig) -> (Real, Real) {
+    usable_depths(gripper, config).fold((Real::INFINITY, 0.0 as Real), |(lo, hi), d| {
+        (lo.min(d), hi.max(d))
+    })
 }
 
 /// GPD's finger placement for a hand whose orientation another stage chose (the network's
@@ -321,12 +321,13 @@ pub fn place_hand(
     let held_z = (contact - Point::from(grasp.pose.translation.vector)).dot(&z);
     let depth = (tip - held_z).clamp(d_min, d_max);
     let half_depth = 0.5 * gripper.finger_depth;
-    let slab: Vec<(Real, Real)> = around
+    let mut slab: Vec<(Real, Real)> = around
         .offsets
         .iter()
         .filter(|d| d.dot(&y).abs() <= half_depth)
         .map(|d| (d.dot(&x), d.dot(&z)))
         .collect();
+    slab.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (center, width) = fit.fit(&slab, depth, &mut Vec::new())?;
     let origin = contact + x * center - z * (tip - depth);
     Ok(Grasp {
