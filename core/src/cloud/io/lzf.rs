@@ -13,9 +13,16 @@ const FORMAT: &str = "pcd binary_compressed";
 /// 7 + 255 + 2 = 264 bytes, so 88 bytes per input byte; used to refuse impossible headers.
 pub(crate) const MAX_RATIO: usize = 88;
 
-/// Decompresses `input`, which must expand to exactly `expected_len` bytes. The caller has
-/// bounded `expected_len`; the output never grows past it.
-pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
+/// Back references reach at most `(31 << 8 | 255) + 1` bytes behind the output's end, so this
+/// many trailing output bytes are all a streaming decoder must keep.
+const WINDOW: usize = 8192;
+
+/// Output bytes handed to the sink at a time, beyond the window kept for back references.
+const FLUSH: usize = 64 * 1024;
+
+/// Refuses a stream too short to expand to `expected_len` bytes (see [`MAX_RATIO`]), so callers
+/// can size buffers by `expected_len` once this passes.
+pub(crate) fn check_expandable(input: &[u8], expected_len: usize) -> Result<()> {
     if expected_len > input.len().saturating_mul(MAX_RATIO) {
         return Err(Error::parse(
             FORMAT,
@@ -25,7 +32,22 @@ pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
             ),
         ));
     }
-    let mut out: Vec<u8> = Vec::with_capacity(expected_len);
+    Ok(())
+}
+
+/// Decompresses `input`, which must expand to exactly `expected_len` bytes, handing the output to
+/// `sink` in order as `(offset, bytes)` chunks instead of keeping it: memory stays at
+/// [`WINDOW`] + [`FLUSH`] bytes however large the declared output, so a reader that needs a few
+/// fields of a wide record never holds the whole record array.
+pub(crate) fn decompress_with(
+    input: &[u8],
+    expected_len: usize,
+    mut sink: impl FnMut(usize, &[u8]),
+) -> Result<()> {
+    check_expandable(input, expected_len)?;
+    let mut buf: Vec<u8> = Vec::with_capacity((WINDOW + FLUSH).min(expected_len));
+    // Global offset of `buf[0]` in the decompressed stream.
+    let mut flushed = 0usize;
     let mut ip = 0;
     let overrun = |at: usize| {
         Error::parse(
@@ -41,10 +63,10 @@ pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
         if ctrl < 32 {
             let len = ctrl + 1;
             let literal = input.get(ip..ip + len).ok_or_else(|| truncated(at))?;
-            if out.len() + len > expected_len {
+            if flushed + buf.len() + len > expected_len {
                 return Err(overrun(at));
             }
-            out.extend_from_slice(literal);
+            buf.extend_from_slice(literal);
             ip += len;
         } else {
             let mut len = ctrl >> 5;
@@ -56,78 +78,104 @@ pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
             ip += 1;
             let distance = ((ctrl & 0x1f) << 8 | low) + 1;
             let len = len + 2;
-            if distance > out.len() {
+            if distance > flushed + buf.len() {
                 return Err(Error::parse(
                     FORMAT,
                     format!(
                         "chunk at byte {at} refers {distance} bytes back, only {} decoded",
-                        out.len()
+                        flushed + buf.len()
                     ),
                 ));
             }
-            if out.len() + len > expected_len {
+            if flushed + buf.len() + len > expected_len {
                 return Err(overrun(at));
             }
-            // Byte by byte: the source may overlap the bytes being written (run-length style).
-            let start = out.len() - distance;
-            for k in 0..len {
-                let b = out[start + k];
-                out.push(b);
+            let start = buf.len() - distance;
+            if distance >= len {
+                buf.extend_from_within(start..start + len);
+            } else {
+                // The source overlaps the bytes being written (run-length style): byte by byte.
+                for k in 0..len {
+                    let b = buf[start + k];
+                    buf.push(b);
+                }
             }
         }
+        if buf.len() >= WINDOW + FLUSH {
+            let keep_from = buf.len() - WINDOW;
+            sink(flushed, &buf[..keep_from]);
+            buf.drain(..keep_from);
+            flushed += keep_from;
+        }
     }
-    if out.len() != expected_len {
+    let total = flushed + buf.len();
+    if total != expected_len {
         return Err(Error::parse(
             FORMAT,
-            format!(
-                "stream expands to {} bytes, {expected_len} declared",
-                out.len()
-            ),
+            format!("stream expands to {total} bytes, {expected_len} declared"),
         ));
     }
+    if !buf.is_empty() {
+        sink(flushed, &buf);
+    }
+    Ok(())
+}
+
+/// [`decompress_with`] collected into one buffer, for streams whose whole output is wanted.
+#[cfg(test)]
+pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
+    let mut out = Vec::with_capacity(expected_len);
+    decompress_with(input, expected_len, |offset, chunk| {
+        debug_assert_eq!(offset, out.len());
+        out.extend_from_slice(chunk);
+    })?;
     Ok(out)
 }
 
-/// A greedy LZF compressor for the tests (brute-force match search; never used on requests).
+/// A greedy LZF compressor for the tests (never used on requests): as liblzf, each position
+/// looks up the last position with the same next three bytes and takes that match when it lies
+/// within the window.
 #[cfg(test)]
 pub(crate) fn compress(input: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
-    let mut literal: Vec<u8> = Vec::new();
-    let flush = |literal: &mut Vec<u8>, out: &mut Vec<u8>| {
-        for run in literal.chunks(32) {
+    let mut last_seen = std::collections::HashMap::new();
+    let mut literal_start = 0;
+    let flush = |from: usize, to: usize, out: &mut Vec<u8>| {
+        for run in input[from..to].chunks(32) {
             out.push((run.len() - 1) as u8);
             out.extend_from_slice(run);
         }
-        literal.clear();
     };
     let mut i = 0;
     while i < input.len() {
-        let (mut best_len, mut best_dist) = (0, 0);
-        for dist in 1..=i.min(8192) {
-            let len = (0..264.min(input.len() - i))
-                .take_while(|&k| input[i - dist + k] == input[i + k])
-                .count();
-            if len > best_len {
-                (best_len, best_dist) = (len, dist);
-            }
-        }
-        if best_len >= 3 {
-            flush(&mut literal, &mut out);
-            let (len, off) = (best_len - 2, best_dist - 1);
-            if len < 7 {
-                out.push((len << 5 | off >> 8) as u8);
+        let key = input.get(i..i + 3);
+        let earlier = key.and_then(|k| last_seen.insert(k, i));
+        let len = earlier
+            .filter(|&j| i - j <= WINDOW)
+            .map(|j| {
+                (0..264.min(input.len() - i))
+                    .take_while(|&k| input[j + k] == input[i + k])
+                    .count()
+            })
+            .unwrap_or(0);
+        if len >= 3 {
+            let distance = i - earlier.unwrap_or(i);
+            flush(literal_start, i, &mut out);
+            let (len_code, off) = (len - 2, distance - 1);
+            if len_code < 7 {
+                out.push((len_code << 5 | off >> 8) as u8);
             } else {
                 out.push((7 << 5 | off >> 8) as u8);
-                out.push((len - 7) as u8);
+                out.push((len_code - 7) as u8);
             }
             out.push((off & 0xff) as u8);
-            i += best_len;
+            i += len;
+            literal_start = i;
         } else {
-            literal.push(input[i]);
             i += 1;
         }
     }
-    flush(&mut literal, &mut out);
+    flush(literal_start, input.len(), &mut out);
     out
 }
 
@@ -160,6 +208,26 @@ mod tests {
             let err = decompress(stream, len).unwrap_err().to_string();
             assert!(err.contains(needle), "{stream:?}: {err}");
         }
+    }
+
+    #[test]
+    fn long_streams_are_handed_over_in_order_with_back_references_across_flushes() {
+        // A periodic payload longer than several flushes: every back reference near a flush
+        // boundary reads bytes that were already handed to the sink.
+        let data: Vec<u8> = (0..(3 * (WINDOW + FLUSH) + 777))
+            .map(|i| (i % 251) as u8 ^ (i / 4096) as u8)
+            .collect();
+        let packed = compress(&data);
+        let mut seen = Vec::new();
+        let mut chunks = 0;
+        decompress_with(&packed, data.len(), |offset, chunk| {
+            assert_eq!(offset, seen.len());
+            seen.extend_from_slice(chunk);
+            chunks += 1;
+        })
+        .unwrap();
+        assert!(chunks > 3, "{chunks} chunks");
+        assert_eq!(seen, data);
     }
 
     proptest! {

@@ -51,13 +51,10 @@ pub fn decode(bytes: &[u8], limits: &DecodeLimits) -> Result<RawCloud> {
             read_values(body, fields, &slots, count, &layout)?
         }
         Data::BinaryCompressed => {
-            let raw = decompress(body, data_bytes(count, record)?)?;
-            // Field-major blocks: field f of point i at count × offset(f) + i × bytes(f).
-            let layout: Vec<(usize, usize)> = offsets(fields)
-                .zip(fields)
-                .map(|(o, f)| (o * count, f.bytes()))
-                .collect();
-            read_values(&raw, fields, &slots, count, &layout)?
+            let expected = data_bytes(count, record)?;
+            check_decoded_bytes(expected, record, count, limits)?;
+            let (kept, layout) = decompress_decoded_fields(body, expected, fields, &slots, count)?;
+            read_values(&kept, fields, &slots, count, &layout)?
         }
     };
     let with_normals = slots[3].is_some();
@@ -111,9 +108,85 @@ fn read_values(
     Ok(values)
 }
 
+/// Widest record a PCD point may have. PCL's widest standard point types (SHOT352 with its
+/// reference frame and xyz: 12 + 352 × 4 + 9 × 4 = 1 456 bytes) fit; a wider declaration is a
+/// header that would make the reader walk megabytes per point.
+pub const MAX_RECORD_BYTES: usize = 2048;
+
+/// Decompressed bytes a `binary_compressed` body may declare per point of the point limit: the
+/// LZF output is bounded by the same limit as the points, so its decoding time is too.
+pub const MAX_DECODED_BYTES_PER_POINT: usize = 256;
+
+/// Refuses a compressed body whose decoded size the limits do not allow, before decoding it.
+fn check_decoded_bytes(
+    decoded: usize,
+    record: usize,
+    count: usize,
+    limits: &DecodeLimits,
+) -> Result<()> {
+    if record > MAX_RECORD_BYTES {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "a record of {record} bytes is wider than the {MAX_RECORD_BYTES} bytes allowed"
+            ),
+        ));
+    }
+    let budget = limits
+        .max_points
+        .saturating_mul(MAX_DECODED_BYTES_PER_POINT);
+    if decoded > budget {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "{count} points × {record} bytes = {decoded} decompressed bytes exceed the {budget} allowed"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Decompresses a `binary_compressed` body and keeps only the decoded fields' blocks (the data is
+/// field-major: field f of point i at count × offset(f) + i × bytes(f)). Returns those blocks
+/// back to back and each field's (start, stride) in them; skipped fields are never stored, so
+/// memory is bounded by the decoded fields (≤ 6 × 8 bytes a point), not by the record width.
+fn decompress_decoded_fields(
+    body: &[u8],
+    expected: usize,
+    fields: &[Field],
+    slots: &[Option<usize>; 6],
+    count: usize,
+) -> Result<(Vec<u8>, Vec<(usize, usize)>)> {
+    let stream = compressed_stream(body, expected)?;
+    lzf::check_expandable(stream, expected)?;
+    let field_starts: Vec<usize> = offsets(fields).map(|o| o * count).collect();
+    let mut layout = vec![(0, 0); fields.len()];
+    // (source start in the stream, length, destination start in `kept`) of each decoded block.
+    let mut blocks = Vec::new();
+    let mut kept_len = 0;
+    for &f in slots.iter().flatten() {
+        let len = count * fields[f].bytes();
+        layout[f] = (kept_len, fields[f].bytes());
+        blocks.push((field_starts[f], len, kept_len));
+        kept_len += len;
+    }
+    let mut kept = vec![0u8; kept_len];
+    lzf::decompress_with(stream, expected, |offset, chunk| {
+        let end = offset + chunk.len();
+        for &(src, len, dst) in &blocks {
+            let (from, to) = (src.max(offset), (src + len).min(end));
+            if from < to {
+                kept[dst + (from - src)..dst + (to - src)]
+                    .copy_from_slice(&chunk[from - offset..to - offset]);
+            }
+        }
+    })?;
+    Ok((kept, layout))
+}
+
 /// `binary_compressed` body: u32 compressed size, u32 uncompressed size (little-endian), then the
-/// LZF stream of the field-major data.
-fn decompress(body: &[u8], expected: usize) -> Result<Vec<u8>> {
+/// LZF stream of the field-major data. Returns the stream after checking both sizes.
+fn compressed_stream(body: &[u8], expected: usize) -> Result<&[u8]> {
     let word = |at: usize| -> Result<usize> {
         let b = body.get(at..at + 4).ok_or_else(|| {
             Error::parse(
@@ -144,7 +217,7 @@ fn decompress(body: &[u8], expected: usize) -> Result<Vec<u8>> {
             ),
         ));
     }
-    lzf::decompress(&body[8..8 + compressed], expected)
+    Ok(&body[8..8 + compressed])
 }
 
 fn decode_ascii(

@@ -336,3 +336,101 @@ proptest! {
         prop_assert_eq!(result.is_ok(), fits, "{:?}", result);
     }
 }
+
+/// A `binary_compressed` cloud of `n` points with fields x y z and a `w` of `width` floats, its
+/// LZF stream made of back references (as a decompression bomb would be).
+fn wide_compressed(points: &[Point], width: usize) -> Vec<u8> {
+    let n = points.len();
+    let mut soa = Vec::new();
+    for axis in 0..3 {
+        for p in points {
+            soa.extend((p[axis] as f32).to_le_bytes());
+        }
+    }
+    soa.resize(soa.len() + n * 4 * width, 0);
+    let packed = lzf::compress(&soa);
+    let mut out = format!(
+        "VERSION 0.7\nFIELDS x y z w\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 {width}\n\
+         WIDTH {n}\nHEIGHT 1\nPOINTS {n}\nDATA binary_compressed\n"
+    )
+    .into_bytes();
+    out.extend((packed.len() as u32).to_le_bytes());
+    out.extend((soa.len() as u32).to_le_bytes());
+    out.extend(packed);
+    out
+}
+
+#[test]
+fn a_wide_record_bomb_is_refused_before_decompressing() {
+    // 1 000 points declaring a 1 MiB record each: ~12 MB of LZF back references that would
+    // expand to 1 GB. Built directly (the test compressor would take minutes on 1 GB).
+    let (n, width) = (1000usize, 262_144usize);
+    let expanded = n * (12 + 4 * width);
+    let mut stream = vec![0u8, 0u8];
+    let mut remaining = expanded - 1;
+    while remaining > 0 {
+        let run = remaining.min(264);
+        if run < 3 {
+            stream.push((run - 1) as u8);
+            stream.extend(std::iter::repeat_n(0, run));
+        } else if run - 2 >= 7 {
+            stream.extend([7 << 5, (run - 2 - 7) as u8, 0]);
+        } else {
+            stream.extend([((run - 2) << 5) as u8, 0]);
+        }
+        remaining -= run;
+    }
+    let mut bytes = format!(
+        "VERSION 0.7\nFIELDS x y z w\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 {width}\n\
+         WIDTH {n}\nHEIGHT 1\nPOINTS {n}\nDATA binary_compressed\n"
+    )
+    .into_bytes();
+    bytes.extend((stream.len() as u32).to_le_bytes());
+    bytes.extend((expanded as u32).to_le_bytes());
+    bytes.extend(stream);
+    let err = parse_err(&bytes);
+    assert!(
+        err.contains("record of 1048588 bytes is wider than the 2048"),
+        "{err}"
+    );
+}
+
+#[test]
+fn decompressed_bytes_are_bounded_by_the_point_limit() {
+    let points: Vec<Point> = (0..100)
+        .map(|i| Point::new(i as f64 * 0.01, -0.5, 1.0 + i as f64 * 1e-3))
+        .collect();
+    // 100 points × (12 + 400) bytes = 41 200 bytes: over 100 × 256, within 1 000 × 256.
+    let bytes = wide_compressed(&points, 100);
+    let tight = DecodeLimits {
+        max_points: 100,
+        ..limits()
+    };
+    let err = parse_err_with(&bytes, &tight);
+    assert!(
+        err.contains("100 points × 412 bytes = 41200 decompressed bytes exceed the 25600"),
+        "{err}"
+    );
+    let roomy = DecodeLimits {
+        max_points: 1000,
+        ..limits()
+    };
+    let raw = decode(&bytes, &roomy).unwrap();
+    let f32ed: Vec<Point> = points.iter().map(|p| p.map(|v| v as f32 as f64)).collect();
+    assert_eq!(raw.points, f32ed);
+}
+
+#[test]
+fn compressed_fields_spanning_many_flushes_decode_exactly() {
+    // 30 000 points: each coordinate block is 120 kB, so blocks straddle the decoder's flushes.
+    let points: Vec<Point> = (0..30_000)
+        .map(|i| {
+            let t = i as f64;
+            Point::new((t * 0.37).sin(), (t * 0.11).cos(), 0.5 + (t % 97.0) * 1e-3)
+        })
+        .collect();
+    let bytes = wide_compressed(&points, 2);
+    let raw = decode(&bytes, &limits()).unwrap();
+    let f32ed: Vec<Point> = points.iter().map(|p| p.map(|v| v as f32 as f64)).collect();
+    assert_eq!(raw.points, f32ed);
+}
