@@ -18,7 +18,6 @@ pub mod math;
 pub mod network;
 pub mod pipeline;
 pub mod planner;
-pub mod plot;
 pub mod ranking;
 pub mod registration;
 pub mod rng;

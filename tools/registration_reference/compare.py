@@ -1,7 +1,7 @@
 """Side-by-side registration benchmark: graspd's PPF + ICP against OpenCV's ppf_match_3d
 (PPF3DDetector + its ICP) and OpenCV PPF + Open3D registration_icp, on the cases exported by
 
-    cargo run -p grasp-core --release --example registration_benchmark -- --trials N --export DIR
+    cargo run -p grasp-sim --release --example registration_benchmark -- --trials N --export DIR
 
 Each case is `<case>_scene.txt` (prepared scene rows "x y z nx ny nz"), `<kind>_model.txt` (the
 model cloud, same rows), `<case>_truth.txt` (row-major 4x4 model -> scene), `<case>_ours.txt`

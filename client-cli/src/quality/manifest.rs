@@ -1,5 +1,5 @@
 //! The benchmark set's files as the runner reads them (`graspd-benchmark/1`, written by
-//! `core/examples/make_benchmark_set.rs`): the manifest, and per scene its scene file, its
+//! `sim/examples/make_benchmark_set.rs`): the manifest, and per scene its scene file, its
 //! ground truth and its depth PNGs.
 
 use std::collections::HashMap;

@@ -11,7 +11,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
 use super::Run;
-use grasp_core::plot::{LineChart, Series};
+use grasp_sim::plot::{LineChart, Series};
 
 pub struct Report<'a> {
     name: &'a str,

@@ -2,9 +2,9 @@
 //! Euclidean cluster extraction): two points are linked when they are closer than a radius, and
 //! the components of that graph are the clusters. Used to drop the speckle that a plane split
 //! leaves above a noisy table: with depth noise growing as z² (σ ≈ 6 mm at 1 m under low light,
-//! `scene::noise`), a fixed 8 mm table margin keeps a tenth or more of the far table points,
-//! scattered so thinly that they form small components, while a surface sampled at the voxel
-//! size is one large component.
+//! `grasp_sim::scene::noise`), a fixed 8 mm table margin keeps a tenth or more of the far table
+//! points, scattered so thinly that they form small components, while a surface sampled at the
+//! voxel size is one large component.
 
 use super::PointCloud;
 use super::index::PointIndex;

@@ -352,9 +352,7 @@ mod tests {
     use super::*;
     use crate::eval::fixtures::{box_on_table, object, scene, top_down};
     use crate::eval::verdict::VerdictReason;
-    use crate::math::Rotation;
-    use crate::rng::SplitMix64;
-    use crate::scene::{GeneratorConfig, ObjectShape, generate};
+    use crate::scene::ObjectShape;
 
     fn verdict(scene: &Scene, grasp: &Grasp) -> Verdict {
         Evaluator::new(scene, GripperGeometry::default(), EvalConfig::default())
@@ -449,60 +447,6 @@ mod tests {
         let [l, r] = v.contacts.unwrap();
         assert_eq!((l.object, r.object), (Some(1), Some(2)));
         assert!(v.object.is_none() && !v.success);
-    }
-
-    #[test]
-    fn a_grasp_and_its_half_turn_get_the_same_verdict() {
-        let s = generate(11, &GeneratorConfig::default()).unwrap();
-        let e = Evaluator::new(&s, GripperGeometry::default(), EvalConfig::default()).unwrap();
-        let mut rng = SplitMix64::new(5);
-        let mut closed = 0;
-        for o in &s.objects {
-            for _ in 0..20 {
-                let c = o.pose.translation.vector;
-                let grasp = top_down(
-                    c.x + rng.range(-0.01, 0.01),
-                    c.y + rng.range(-0.01, 0.01),
-                    c.z + rng.range(0.0, 0.04),
-                    rng.range(0.0, 3.2),
-                );
-                let (a, b) = (
-                    e.evaluate(&grasp).unwrap(),
-                    e.evaluate(&grasp.flipped()).unwrap(),
-                );
-                assert_eq!((a.reason, a.quality_mu), (b.reason, b.quality_mu));
-                if let (Some([a0, a1]), Some([b0, b1])) = (a.contacts, b.contacts) {
-                    closed += 1;
-                    assert!(
-                        (a0.point - b1.point).norm() < 1e-6 && (a1.point - b0.point).norm() < 1e-6
-                    );
-                }
-            }
-        }
-        assert!(closed > 0, "no grasp closed on anything");
-    }
-
-    #[test]
-    fn open_collisions_agree_with_the_scene_query() {
-        // Oracle: the prefiltered test equals the scene module's brute-force box collisions.
-        let s = generate(3, &GeneratorConfig::default()).unwrap();
-        let g = GripperGeometry::default();
-        let e = Evaluator::new(&s, g, EvalConfig::default()).unwrap();
-        let mut rng = SplitMix64::new(9);
-        for _ in 0..300 {
-            let pose = Pose::from_parts(
-                Vector::new(
-                    rng.range(-0.2, 0.2),
-                    rng.range(-0.15, 0.15),
-                    rng.range(0.0, 0.15),
-                )
-                .into(),
-                Rotation::from_scaled_axis(rng.unit_vector() * rng.range(0.0, 3.1)),
-            );
-            let brute = s.collides(&g.parts_at(&pose, g.max_width)).unwrap();
-            let open_collision = e.open_collision(&pose).unwrap().is_some();
-            assert_eq!(open_collision, brute, "{pose:?}");
-        }
     }
 
     #[test]

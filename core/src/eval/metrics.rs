@@ -233,7 +233,7 @@ pub fn compute(
 /// Whether the successful prediction `grasp` on `object` (`None`: an unlabeled cloud, any
 /// object) covers the ground-truth grasp `gt` (SPEC coverage): the same object, centers within
 /// `coverage_distance` and a symmetric rotation angle within `coverage_angle`. The one matching
-/// rule of coverage here and of the task benchmark's recall (`eval::pr_curve`).
+/// rule of coverage here and of the task benchmark's recall (`grasp_sim::eval::pr_curve`).
 pub fn covers(
     config: &MetricsConfig,
     grasp: &Grasp,

@@ -14,7 +14,7 @@ use crate::pipeline::{
     TaskKind, TaskParams, task_frame,
 };
 use crate::scene::functional::FunctionalKind;
-use crate::scene::{FunctionalTruth, Scene, build_example};
+use crate::scene::{FunctionalTruth, Scene};
 
 struct Example {
     kind: FunctionalKind,
@@ -105,21 +105,6 @@ fn check_against_truth(example: &Example, response: &PlanResponse) -> usize {
         closed += usize::from(verdict.success);
     }
     closed
-}
-
-#[test]
-fn shipped_functional_examples_are_what_the_generator_writes() {
-    for example in &EXAMPLES {
-        let files = build_example(example.kind).unwrap();
-        let name = example.kind.as_str();
-        let stale = format!(
-            "examples/functional/{name}.* are stale: rerun `cargo run -p grasp-core --example \
-             make_functional_examples --release -- --out examples/functional`"
-        );
-        assert!(files.ply == example.ply, "{stale}");
-        assert!(files.scene_json == example.scene, "{stale}");
-        assert!(files.truth_json == example.truth, "{stale}");
-    }
 }
 
 #[test]

@@ -266,6 +266,12 @@ fn object_dto(o: &SceneObject) -> ObjectDto {
     }
 }
 
+/// A shape as the JSON value scene files and object model files hold (the `shape` of an object).
+pub fn shape_json(shape: &ObjectShape) -> serde_json::Value {
+    // A tagged enum of numbers and strings always serializes.
+    serde_json::to_value(shape_dto(shape)).unwrap_or_default()
+}
+
 /// A shape in the form scene files (and object model files) write it.
 pub(crate) fn shape_dto(shape: &ObjectShape) -> ShapeDto {
     match shape {
@@ -392,16 +398,44 @@ fn parse_pose(what: &str, m: &[Real; 16]) -> Result<Pose> {
 
 #[cfg(test)]
 mod tests {
-    use crate::math::Pose;
-    use crate::scene::generate::{GeneratorConfig, generate};
-    use crate::scene::{CloudRecord, Scene};
+    use crate::eval::fixtures;
+    use crate::math::{Pose, Real, Rotation, Vector};
+    use crate::scene::shape::box_mesh;
+    use crate::scene::{CloudRecord, ObjectShape, Scene};
+
+    /// A table-frame scene with `seed` holding one object of every shape kind, each turned about
+    /// two axes.
+    fn every_shape(seed: u64) -> Scene {
+        let shapes = [
+            ObjectShape::cuboid(Vector::new(0.03, 0.02, 0.05)).unwrap(),
+            ObjectShape::cylinder(0.03, 0.04).unwrap(),
+            ObjectShape::sphere(0.025).unwrap(),
+            ObjectShape::capsule(0.02, 0.03).unwrap(),
+            box_mesh(Vector::new(0.02, 0.03, 0.01)),
+        ];
+        let objects = shapes
+            .into_iter()
+            .enumerate()
+            .map(|(i, shape)| {
+                let k = i as Real;
+                let pose = Pose::from_parts(
+                    Vector::new(0.1 * k - 0.2, 0.05 * k, 0.05).into(),
+                    Rotation::from_axis_angle(&Vector::z_axis(), 0.7 * k + 0.1)
+                        * Rotation::from_axis_angle(&Vector::x_axis(), 0.3 * k),
+                );
+                fixtures::object(i as u32 + 1, shape, pose)
+            })
+            .collect();
+        Scene {
+            seed,
+            ..fixtures::scene(objects)
+        }
+    }
 
     #[test]
     fn round_trip_keeps_the_scene() {
         for seed in [0, 1, 77, u64::MAX] {
-            let scene = generate(seed, &GeneratorConfig::default())
-                .unwrap()
-                .in_camera_frame();
+            let scene = every_shape(seed).in_camera_frame();
             let record = CloudRecord {
                 file: "scene.ply".into(),
                 frame: "camera".into(),
@@ -431,8 +465,7 @@ mod tests {
 
     #[test]
     fn malformed_files_are_errors() {
-        let scene = generate(5, &GeneratorConfig::default()).unwrap();
-        let text = scene.to_json(None);
+        let text = every_shape(5).to_json(None);
         assert!(Scene::from_json("{").is_err());
         assert!(Scene::from_json(&text.replace("graspd-scene/1", "other/2")).is_err());
         assert!(Scene::from_json(&text.replace("\"table\",", "\"world\",")).is_err());

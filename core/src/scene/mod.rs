@@ -1,21 +1,16 @@
-//! Synthetic scenes with known geometry: primitives and meshes on a table, rendered by a simulated
-//! depth camera (the example scene, the benchmark and the training data come from here).
+//! Scenes with known geometry: the solid shapes (primitives and meshes), their ray casting,
+//! distance and surface queries, the scene description (table, objects, camera) and its file
+//! form, and the object library that `/evaluate` names objects from (model files and the YCB
+//! meshes). Generating and rendering scenes is the offline tooling's (`grasp-sim`).
 
 pub mod description;
 pub mod functional;
-pub mod functional_example;
-pub mod functional_model;
-pub mod functional_scene;
-pub mod generate;
+pub mod functional_truth;
 pub mod json;
 pub mod library;
 pub mod mesh;
-pub mod noise;
-pub mod occlusion;
 pub mod query;
 mod raycast;
-pub mod render;
-pub mod resting;
 pub mod shape;
 pub mod spec;
 pub mod stl;
@@ -24,22 +19,16 @@ pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
 pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame};
-pub use functional_example::{ExampleFiles, FunctionalTruth, build_example, example_config};
-pub use functional_model::{object_model_id, object_model_json};
-pub use functional_scene::{FunctionalScene, generate_functional};
-pub use generate::{GeneratorConfig, ObjectSource, generate, generate_with};
+pub use functional_truth::FunctionalTruth;
 pub use json::{CloudRecord, MeshResolver};
 pub use library::{LibraryObject, ObjectLibrary};
 pub use mesh::Mesh;
-pub use noise::{NoiseLevel, NoiseParams};
-pub use occlusion::{OCCLUSION_LEVELS, OcclusionVariant, occlusion_series};
 pub use query::Obstacle;
-pub use render::{DepthFrame, LabeledCloud, render};
 pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
 pub use spec::ShapeSpec;
-pub use ycb::{Split, YcbLibrary, YcbObject};
+pub use ycb::{Split, YcbSplit};
 
-#[cfg(test)]
-pub(crate) mod fixtures;
+#[cfg(any(test, feature = "testing"))]
+pub mod fixtures;
 #[cfg(test)]
 mod shipped_example;

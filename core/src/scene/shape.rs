@@ -260,8 +260,8 @@ pub struct SceneObject {
 
 /// A closed axis-aligned box mesh with outward faces (12 triangles), for tests that compare the
 /// mesh path against the `Box` primitive.
-#[cfg(test)]
-pub(crate) fn box_mesh(h: Vector) -> ObjectShape {
+#[cfg(any(test, feature = "testing"))]
+pub fn box_mesh(h: Vector) -> ObjectShape {
     let vertices = (0..8)
         .map(|i| {
             let sign = |bit: u32| if i & (1 << bit) != 0 { 1.0 } else { -1.0 };

@@ -1,5 +1,5 @@
 //! Checks of the example scene shipped in `examples/` (written by
-//! `core/examples/make_example_scene.rs`): its cloud and its ground truth agree.
+//! `sim/examples/make_example_scene.rs`): its cloud and its ground truth agree.
 
 use crate::cloud::io::{DecodeLimits, Intrinsics, ply};
 use crate::geometry::OrientedBox;

@@ -4,14 +4,16 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use crate::error::Result;
-use crate::math::parry::query;
-use crate::math::{Point, Pose, Real, Rotation, Vector};
-use crate::rng::SplitMix64;
-use crate::scene::description::{Camera, Scene};
-use crate::scene::functional::{FunctionalKind, FunctionalObject, TaskFrame};
+use grasp_core::error::Result;
+use grasp_core::math::parry::query;
+use grasp_core::math::{Point, Pose, Real, Rotation, Vector};
+use grasp_core::rng::SplitMix64;
+use grasp_core::scene::FunctionalTruth;
+use grasp_core::scene::description::{Camera, Scene};
+use grasp_core::scene::functional::{FunctionalKind, FunctionalObject, TaskFrame};
+use grasp_core::scene::shape::{Label, SceneObject};
+
 use crate::scene::generate::{GeneratorConfig, generate, look_at};
-use crate::scene::shape::{Label, SceneObject};
 
 /// Largest turn of the functional object away from facing the camera side (rad): beyond it the
 /// lever or pull is seen edge-on.
@@ -37,6 +39,23 @@ impl FunctionalScene {
             .functional_parts()
             .map(|i| self.part_labels[i])
             .collect()
+    }
+
+    /// The truth the task's grasps are judged against, in the camera frame.
+    pub fn truth(&self) -> FunctionalTruth {
+        let to_camera = self.scene.camera.pose.inverse();
+        FunctionalTruth {
+            kind: self.object.kind,
+            object_pose: to_camera * self.object_pose,
+            task_frame: self.task.transformed(&to_camera),
+            parts: self
+                .object
+                .parts
+                .iter()
+                .zip(&self.part_labels)
+                .map(|(p, l)| (p.name.to_owned(), *l, p.functional))
+                .collect(),
+        }
     }
 }
 

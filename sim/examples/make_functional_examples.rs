@@ -1,16 +1,17 @@
 //! Writes the functional example scenes shipped in `examples/functional/`: per task
 //! (`door_handle`, `drawer_pull`, `kettle_handle`) the cloud `<task>.ply`, the scene ground truth
 //! `<task>.json` and the task truth `<task>.task.json` (true object pose, task frame and part
-//! labels), all in the camera frame; the recipe is `grasp_core::scene::functional_example`.
+//! labels), all in the camera frame; the recipe is `grasp_sim::scene::functional_example`.
 //!
-//! `cargo run -p grasp-core --example make_functional_examples --release -- --out
+//! `cargo run -p grasp-sim --example make_functional_examples --release -- --out
 //! examples/functional` regenerates them bit for bit; `--check` compares instead of writing and
 //! exits with 1 on any difference.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use grasp_core::scene::{FunctionalKind, build_example};
+use grasp_core::scene::FunctionalKind;
+use grasp_sim::scene::build_example;
 
 #[path = "common/generated.rs"]
 mod generated;

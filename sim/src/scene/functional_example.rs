@@ -1,28 +1,27 @@
 //! The functional example scenes shipped in `examples/functional/` (one per task, written by
-//! `core/examples/make_functional_examples.rs`): a [`generate_functional`] scene rendered at
+//! `sim/examples/make_functional_examples.rs`): a [`generate_functional`] scene rendered at
 //! normal light, its cloud cropped and subsampled, the scene's ground truth, and the truth the
 //! task needs, [`FunctionalTruth`]: the object's true pose, its true task frame and which labels
 //! are its (functional) parts, all in the camera frame.
 //!
 //! Files per task `<t>`: `<t>.ply` (binary f32 cloud, camera frame), `<t>.json` (the
 //! `graspd-scene/1` ground truth, camera frame), `<t>.task.json` ([`TRUTH_FORMAT`]).
+//!
+//! [`FunctionalTruth`]: grasp_core::scene::FunctionalTruth
+//! [`TRUTH_FORMAT`]: grasp_core::scene::functional_truth::TRUTH_FORMAT
 
-use serde::{Deserialize, Serialize};
+use grasp_core::cloud::io::ply;
+use grasp_core::error::{Error, Result};
+use grasp_core::math::{Point, Real};
+use grasp_core::rng::SplitMix64;
+use grasp_core::scene::functional::FunctionalKind;
+use grasp_core::scene::json::CloudRecord;
+use grasp_core::scene::shape::Label;
 
-use crate::cloud::io::ply;
-use crate::error::{Error, Result};
-use crate::math::{Point, Pose, Real, UnitVector, Vector, pose_from_row_major, pose_to_row_major};
-use crate::rng::SplitMix64;
-use crate::scene::functional::{FunctionalKind, TaskFrame};
-use crate::scene::functional_scene::{FunctionalScene, generate_functional};
+use crate::scene::functional_scene::generate_functional;
 use crate::scene::generate::GeneratorConfig;
-use crate::scene::json::CloudRecord;
 use crate::scene::noise::NoiseLevel;
 use crate::scene::render::render;
-use crate::scene::shape::Label;
-
-/// The value of a truth file's `format` field.
-pub const TRUTH_FORMAT: &str = "graspd-task-truth/1";
 
 /// Points kept per example cloud: three examples of 30 000 binary f32 points are 1.08 MB.
 pub const MAX_EXAMPLE_POINTS: usize = 30_000;
@@ -47,7 +46,7 @@ fn seeds(kind: FunctionalKind) -> (u64, u64, u64) {
 /// on an unobserved face only at a silhouette, with the closing axis within 30° of
 /// perpendicular to the line of sight (`constraints::scene`). The kettle's grip is closed on
 /// horizontally, which a camera at 35–50° sees edge-on.
-/// The task benchmark (`core/examples/task_benchmark.rs`) draws its cameras from the same
+/// The task benchmark (`sim/examples/task_benchmark.rs`) draws its cameras from the same
 /// ranges, for the same reason.
 pub fn example_config(kind: FunctionalKind) -> GeneratorConfig {
     let elevation_deg = match kind {
@@ -61,131 +60,6 @@ pub fn example_config(kind: FunctionalKind) -> GeneratorConfig {
         distance: (0.55, 0.75),
         ..GeneratorConfig::default()
     }
-}
-
-/// What the task benchmark and the tests judge a functional grasp against, camera frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FunctionalTruth {
-    pub kind: FunctionalKind,
-    /// The true object frame → camera frame (the registered `object_pose` estimates it; the
-    /// object's dimensions are drawn, so the nominal model never fits it exactly).
-    pub object_pose: Pose,
-    pub task_frame: TaskFrame,
-    /// (part name, scene label, functional) in the object's part order.
-    pub parts: Vec<(String, Label, bool)>,
-}
-
-impl FunctionalTruth {
-    pub fn functional_labels(&self) -> Vec<Label> {
-        self.parts
-            .iter()
-            .filter(|(_, _, f)| *f)
-            .map(|(_, l, _)| *l)
-            .collect()
-    }
-
-    /// The truth of a generated scene, in its camera frame.
-    pub fn of(fs: &FunctionalScene) -> Self {
-        let to_camera = fs.scene.camera.pose.inverse();
-        Self {
-            kind: fs.object.kind,
-            object_pose: to_camera * fs.object_pose,
-            task_frame: fs.task.transformed(&to_camera),
-            parts: fs
-                .object
-                .parts
-                .iter()
-                .zip(&fs.part_labels)
-                .map(|(p, l)| (p.name.to_owned(), *l, p.functional))
-                .collect(),
-        }
-    }
-
-    pub fn to_json(&self) -> String {
-        let t = &self.task_frame;
-        let file = TruthFile {
-            format: TRUTH_FORMAT.into(),
-            task: self.kind.as_str().into(),
-            frame: "camera".into(),
-            object_pose: pose_to_row_major(&self.object_pose),
-            task_frame: FrameDto {
-                origin: t.origin.coords.into(),
-                rotation_axis: t.rotation_axis.map(|a| a.into_inner().into()),
-                force_direction: t.force_direction.into_inner().into(),
-            },
-            parts: self
-                .parts
-                .iter()
-                .map(|(name, label, functional)| PartDto {
-                    name: name.clone(),
-                    label: *label,
-                    functional: *functional,
-                })
-                .collect(),
-        };
-        let mut text = serde_json::to_string_pretty(&file).unwrap_or_default();
-        text.push('\n');
-        text
-    }
-
-    pub fn from_json(text: &str) -> Result<Self> {
-        let file: TruthFile =
-            serde_json::from_str(text).map_err(|e| Error::parse("task truth", e.to_string()))?;
-        if file.format != TRUTH_FORMAT {
-            return Err(Error::parse(
-                "task truth",
-                format!("format is `{}`, expected `{TRUTH_FORMAT}`", file.format),
-            ));
-        }
-        let kind = FunctionalKind::ALL
-            .into_iter()
-            .find(|k| k.as_str() == file.task)
-            .ok_or_else(|| Error::parse("task truth", format!("unknown task `{}`", file.task)))?;
-        let object_pose = pose_from_row_major(&file.object_pose)
-            .ok_or_else(|| Error::parse("task truth", "object_pose is not rigid"))?;
-        let unit = |v: [Real; 3]| UnitVector::new_normalize(Vector::from(v));
-        Ok(Self {
-            kind,
-            object_pose,
-            task_frame: TaskFrame {
-                origin: Point::from(file.task_frame.origin),
-                rotation_axis: file.task_frame.rotation_axis.map(unit),
-                force_direction: unit(file.task_frame.force_direction),
-            },
-            parts: file
-                .parts
-                .into_iter()
-                .map(|p| (p.name, p.label, p.functional))
-                .collect(),
-        })
-    }
-}
-
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TruthFile {
-    format: String,
-    task: String,
-    frame: String,
-    object_pose: [Real; 16],
-    task_frame: FrameDto,
-    parts: Vec<PartDto>,
-}
-
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FrameDto {
-    origin: [Real; 3],
-    rotation_axis: Option<[Real; 3]>,
-    force_direction: [Real; 3],
-}
-
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PartDto {
-    name: String,
-    label: Label,
-    functional: bool,
 }
 
 /// One example's three files and a summary of what went into it.
@@ -254,6 +128,8 @@ pub fn build_example(kind: FunctionalKind) -> Result<ExampleFiles> {
         noise: NoiseLevel::Normal.as_str().into(),
         noise_seed,
         points: points.len(),
+        // Part of the committed files, checked byte for byte against the generator: the
+        // path stays the one they were written from.
         processing: format!(
             "generate_functional(seed {seed}) rendered 640x480 by \
              core/examples/make_functional_examples.rs; kept points with table-frame z in \
@@ -262,7 +138,7 @@ pub fn build_example(kind: FunctionalKind) -> Result<ExampleFiles> {
              {subsample_seed}), image order kept; binary little-endian float32 x y z"
         ),
     };
-    let truth = FunctionalTruth::of(&fs);
+    let truth = fs.truth();
     Ok(ExampleFiles {
         ply: ply::encode_binary_le(&points, None),
         scene_json: fs.scene.in_camera_frame().to_json(Some(&record)),
@@ -285,4 +161,45 @@ fn subsample(mut indices: Vec<usize>, max: usize, seed: u64) -> Vec<usize> {
     indices.truncate(max);
     indices.sort_unstable();
     indices
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SHIPPED: [(FunctionalKind, &[u8], &str, &str); 3] = [
+        (
+            FunctionalKind::DoorHandle,
+            include_bytes!("../../../examples/functional/door_handle.ply"),
+            include_str!("../../../examples/functional/door_handle.json"),
+            include_str!("../../../examples/functional/door_handle.task.json"),
+        ),
+        (
+            FunctionalKind::DrawerPull,
+            include_bytes!("../../../examples/functional/drawer_pull.ply"),
+            include_str!("../../../examples/functional/drawer_pull.json"),
+            include_str!("../../../examples/functional/drawer_pull.task.json"),
+        ),
+        (
+            FunctionalKind::KettleHandle,
+            include_bytes!("../../../examples/functional/kettle_handle.ply"),
+            include_str!("../../../examples/functional/kettle_handle.json"),
+            include_str!("../../../examples/functional/kettle_handle.task.json"),
+        ),
+    ];
+
+    #[test]
+    fn shipped_functional_examples_are_what_the_generator_writes() {
+        for (kind, ply, scene, truth) in SHIPPED {
+            let files = build_example(kind).unwrap();
+            let name = kind.as_str();
+            let stale = format!(
+                "examples/functional/{name}.* are stale: rerun `cargo run -p grasp-sim --example \
+                 make_functional_examples --release -- --out examples/functional`"
+            );
+            assert!(files.ply == ply, "{stale}");
+            assert!(files.scene_json == scene, "{stale}");
+            assert!(files.truth_json == truth, "{stale}");
+        }
+    }
 }

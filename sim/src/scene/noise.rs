@@ -15,10 +15,11 @@
 //! - High light: a few discs on surfaces facing the camera return nothing (saturated sensor).
 //!   Low light: twice the σ and six times the random dropout of normal light.
 
-use crate::math::Real;
-use crate::rng::SplitMix64;
+use grasp_core::math::Real;
+use grasp_core::rng::SplitMix64;
+use grasp_core::scene::shape::TABLE_LABEL;
+
 use crate::scene::render::DepthFrame;
-use crate::scene::shape::TABLE_LABEL;
 
 /// The depth at which a level's σ applies exactly (m); see the module doc.
 pub const REFERENCE_DEPTH: Real = 0.7;
@@ -227,10 +228,11 @@ fn saturate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{Pose, Vector};
-    use crate::scene::fixtures::{facing_table, object};
+    use grasp_core::math::{Pose, Vector};
+    use grasp_core::scene::fixtures::{facing_table, object};
+    use grasp_core::scene::shape::ObjectShape;
+
     use crate::scene::render::render;
-    use crate::scene::shape::ObjectShape;
 
     /// (σ of noisy − exact over pixels that kept a return and are not at an edge, dropout rate)
     fn statistics(level: NoiseLevel, table_depth: Real) -> (Real, Real) {

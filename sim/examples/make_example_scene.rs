@@ -1,7 +1,7 @@
 //! Writes the example scene shipped in the repository: `scene.ply` (the camera-frame cloud) and
 //! `scene.json` (the ground truth in the camera frame) under `--out` (default `examples/`).
 //!
-//! `cargo run -p grasp-core --example make_example_scene --release -- --out examples/`
+//! `cargo run -p grasp-sim --example make_example_scene --release -- --out examples/`
 //! regenerates both files bit for bit; `--check` compares instead of writing and exits with 1 on
 //! any difference.
 //!
@@ -16,7 +16,8 @@ use std::process::ExitCode;
 use grasp_core::cloud::io::ply;
 use grasp_core::math::{Point, Real};
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::{CloudRecord, GeneratorConfig, NoiseLevel, generate, render};
+use grasp_core::scene::CloudRecord;
+use grasp_sim::scene::{GeneratorConfig, NoiseLevel, generate, render};
 
 #[path = "common/generated.rs"]
 mod generated;
@@ -136,6 +137,8 @@ fn build() -> Result<(Vec<u8>, String), String> {
         noise: NoiseLevel::Normal.as_str().into(),
         noise_seed: NOISE_SEED,
         points: points.len(),
+        // Part of the committed files, checked byte for byte against the generator: the
+        // path stays the one they were written from.
         processing: format!(
             "rendered 640x480 by core/examples/make_example_scene.rs; kept points with table-frame \
              z in [-0.01, 0.30] m within {CROP_MARGIN} m of an object's footprint ({cropped} of \

@@ -8,7 +8,7 @@ use grasp_core::grasp::Grasp;
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::{Point, Pose, Rotation, Vector};
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::{GeneratorConfig, NoiseLevel, generate, render};
+use grasp_sim::scene::{GeneratorConfig, NoiseLevel, generate, render};
 
 fn bench(c: &mut Criterion) {
     let config = GeneratorConfig {

@@ -1,7 +1,7 @@
 //! Depth rendering of a generated 5-object scene at the SPEC resolution (640×480).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use grasp_core::scene::{GeneratorConfig, NoiseLevel, generate, render};
+use grasp_sim::scene::{GeneratorConfig, NoiseLevel, generate, render};
 
 fn bench_render(c: &mut Criterion) {
     let config = GeneratorConfig {

@@ -1,6 +1,6 @@
 //! Writes the network's training data (models/NETWORK_CONTRACT.md, "Training data shards").
 //!
-//! `cargo run -p grasp-core --release --example make_training_data -- --out /work/data/train-v1
+//! `cargo run -p grasp-sim --release --example make_training_data -- --out /work/data/train-v1
 //!  --scenes N --seed S --shard-size M [--views V] [--threads T] [--num-points 1024]
 //!  [--gt-samples K] [--objects primitives|ycb-train|mixed]`
 //!
@@ -33,16 +33,14 @@ use grasp_core::cloud::RawCloud;
 use grasp_core::eval::{EvalConfig, Evaluator, GroundTruthConfig, ground_truth};
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::Point;
+use grasp_core::network::NetworkInput;
 use grasp_core::network::indexing::{self, IndexingConfig};
-use grasp_core::network::{
-    LabelConfig, NetworkInput, ShardBuffer, TrainingSample, label_grasps, label_points,
-};
 use grasp_core::pipeline::{PreprocessConfig, PreprocessInput, Timings, preprocess};
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::generate::draw_camera_pose;
-use grasp_core::scene::{
-    Camera, GeneratorConfig, NoiseLevel, Scene, Split, YcbLibrary, generate_with, render,
-};
+use grasp_core::scene::{Camera, Scene, Split};
+use grasp_sim::scene::generate::draw_camera_pose;
+use grasp_sim::scene::{GeneratorConfig, NoiseLevel, YcbLibrary, generate_with, render};
+use grasp_sim::training::{LabelConfig, ShardBuffer, TrainingSample, label_grasps, label_points};
 
 /// Training scene seeds start here; the benchmark's TEST scenes are below (contract rule).
 const MIN_TRAIN_SEED: u64 = 1_000_000;
@@ -83,8 +81,8 @@ impl ObjectSource {
         }
     }
 
-    fn generator_source(self) -> grasp_core::scene::ObjectSource {
-        use grasp_core::scene::ObjectSource as Source;
+    fn generator_source(self) -> grasp_sim::scene::ObjectSource {
+        use grasp_sim::scene::ObjectSource as Source;
         match self {
             Self::Primitives => Source::Primitives,
             Self::YcbTrain => Source::Ycb(Split::Train),
@@ -311,7 +309,7 @@ fn meta(args: &Args, commit: &Option<String>, origins: &[(u64, usize)]) -> serde
             "first_seed": args.seed, "scenes": args.scenes, "views_per_scene": args.views,
             "gt_samples_per_object": args.gt_samples,
             "noise_levels": LEVELS.map(NoiseLevel::as_str),
-            "scene_generator": "grasp_core::scene::GeneratorConfig::default()",
+            "scene_generator": "grasp_sim::scene::GeneratorConfig::default()",
             "preprocess": "grasp_core::pipeline::PreprocessConfig::default()",
         },
     })

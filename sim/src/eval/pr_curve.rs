@@ -8,11 +8,11 @@
 //! at recall r is the largest precision at any threshold reaching recall ≥ r, and AP is the area
 //! under that interpolated curve, Σ (r_i − r_{i−1}) · p_interp(r_i) over the curve's points.
 
-use crate::eval::ground_truth::GroundTruthGrasp;
-use crate::eval::metrics::{self, MetricsConfig};
-use crate::grasp::Grasp;
-use crate::math::Real;
-use crate::scene::Label;
+use grasp_core::eval::ground_truth::GroundTruthGrasp;
+use grasp_core::eval::metrics::{self, MetricsConfig};
+use grasp_core::grasp::Grasp;
+use grasp_core::math::Real;
+use grasp_core::scene::Label;
 
 /// One scene's returned grasps reduced to what the curve needs.
 #[derive(Debug, Clone, PartialEq)]
@@ -180,7 +180,7 @@ impl PrCurve {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{Pose, Rotation, Vector};
+    use grasp_core::math::{Pose, Rotation, Vector};
 
     fn grasp(x: Real, score: Real) -> Grasp {
         Grasp {

@@ -12,13 +12,14 @@
 //! loss is then measured on a full render of the variant. A plate that would meet the table or
 //! another object is moved to another depth fraction.
 
-use crate::error::{Error, Result};
-use crate::math::parry::query::Ray;
-use crate::math::{Point, Pose, Real, Vector};
-use crate::scene::description::Scene;
+use grasp_core::error::{Error, Result};
+use grasp_core::math::parry::query::Ray;
+use grasp_core::math::{Point, Pose, Real, Vector};
+use grasp_core::scene::description::Scene;
+use grasp_core::scene::shape::{Label, ObjectShape, SceneObject};
+
 use crate::scene::noise::NoiseLevel;
 use crate::scene::render::{DepthFrame, render};
-use crate::scene::shape::{Label, ObjectShape, SceneObject};
 
 /// The paper's occlusion levels (Fig. 10).
 pub const OCCLUSION_LEVELS: [Real; 4] = [0.0, 0.25, 0.5, 0.75];

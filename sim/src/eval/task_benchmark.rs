@@ -5,7 +5,7 @@
 //! grasp judged by [`TaskJudge`] against the TRUE scene and task frame, and pooled into
 //! precision–recall curves ([`PrCurve`]) against the task ground truth.
 //!
-//! `core/examples/task_benchmark.rs` runs it and writes the report; the tests below run one
+//! `sim/examples/task_benchmark.rs` runs it and writes the report; the tests below run one
 //! small scene per task.
 //!
 //! What every arm gets: the whole rendered cloud (camera frame, camera at the origin), the
@@ -17,24 +17,25 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
-use crate::cloud::io::CloudInput;
-use crate::constraints::task::TaskDescriptor;
-use crate::error::{Error, Result};
-use crate::eval::ground_truth::{GroundTruthConfig, GroundTruthGrasp};
-use crate::eval::metrics::{self, MetricsConfig};
+use grasp_core::cloud::io::CloudInput;
+use grasp_core::constraints::task::TaskDescriptor;
+use grasp_core::error::{Error, Result};
+use grasp_core::eval::ground_truth::{GroundTruthConfig, GroundTruthGrasp};
+use grasp_core::eval::metrics::{self, MetricsConfig};
+use grasp_core::eval::verdict::{EvalConfig, Verdict};
+use grasp_core::grasp::Grasp;
+use grasp_core::gripper::GripperGeometry;
+use grasp_core::math::{Point, Real};
+use grasp_core::pipeline::{
+    Pipeline, PlanRequest, PlanSwitches, PlannerKind, Rejections, TaskKind,
+};
+use grasp_core::rng::SplitMix64;
+use grasp_core::scene::functional::FunctionalKind;
+use grasp_core::scene::{FunctionalTruth, Scene};
+
 use crate::eval::pr_curve::{PrCurve, ScoredScene};
 use crate::eval::task_judge::{TaskJudge, TaskOutcome, TaskVerdict};
-use crate::eval::verdict::{EvalConfig, Verdict};
-use crate::grasp::Grasp;
-use crate::gripper::GripperGeometry;
-use crate::math::{Point, Real};
-use crate::pipeline::{Pipeline, PlanRequest, PlanSwitches, PlannerKind, Rejections, TaskKind};
-use crate::rng::SplitMix64;
-use crate::scene::functional::FunctionalKind;
-use crate::scene::{
-    FunctionalTruth, GeneratorConfig, NoiseLevel, Scene, example_config, generate_functional,
-    render,
-};
+use crate::scene::{GeneratorConfig, NoiseLevel, example_config, generate_functional, render};
 
 /// Scene seeds are `SEED_BASE + 10 000 · task + index`: 800 000–829 999, never a training scene
 /// (≥ 1 000 000) nor one of the quality set (500 000–700 004).
@@ -187,7 +188,7 @@ pub fn build_scene(kind: FunctionalKind, index: usize, config: &BenchConfig) -> 
     }
     let frame = render(&fs.scene, level, rng.next_u64())?;
     let cloud = frame.back_project().points;
-    let truth = FunctionalTruth::of(&fs);
+    let truth = fs.truth();
     let scene = fs.scene.in_camera_frame();
     let ground_truth = judge(&scene, &truth)?.ground_truth(&config.ground_truth, seed)?;
     Ok(BenchScene {
@@ -322,7 +323,7 @@ impl ArmSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::RejectReason;
+    use grasp_core::pipeline::RejectReason;
 
     #[test]
     fn one_small_scene_per_task_runs_every_arm_and_judges_against_the_truth() {

@@ -9,9 +9,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_core::eval::{EvalConfig, Evaluator, GroundTruthConfig, ground_truth};
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::scene::ycb::dir_from_env;
-use grasp_core::scene::{
-    GeneratorConfig, NoiseLevel, ObjectSource, SceneObject, Split, YcbLibrary, generate_with,
-    render,
+use grasp_core::scene::{SceneObject, Split};
+use grasp_sim::scene::{
+    GeneratorConfig, NoiseLevel, ObjectSource, YcbLibrary, generate_with, render,
 };
 
 /// Objects timed for ground truth: a box, a can, a mug (non-convex), a banana, a drill.

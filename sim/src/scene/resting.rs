@@ -12,10 +12,10 @@
 //! drop orientations whose center of mass lies above the face), normalized over the stable
 //! faces: the flow from unstable faces into their stable neighbours is not traced.
 
-use crate::error::{Error, Result};
-use crate::math::parry::transformation::try_convex_hull;
-use crate::math::{Point, Pose, Real, Rotation, Vector};
-use crate::rng::SplitMix64;
+use grasp_core::error::{Error, Result};
+use grasp_core::math::parry::transformation::try_convex_hull;
+use grasp_core::math::{Point, Pose, Real, Rotation, Vector};
+use grasp_core::rng::SplitMix64;
 
 /// Hull facets whose normals are within this angle form one resting face.
 pub const MERGE_ANGLE_DEG: Real = 2.0;
@@ -206,8 +206,8 @@ fn inside(polygon: &[(Real, Real)], p: (Real, Real), margin: Real) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::fixtures::u_channel;
-    use crate::scene::shape::{ObjectShape, box_mesh};
+    use grasp_core::scene::fixtures::u_channel;
+    use grasp_core::scene::shape::{ObjectShape, box_mesh};
 
     fn vertices(shape: &ObjectShape) -> Vec<Point> {
         match shape {

@@ -8,7 +8,7 @@
 //! `tools/registration_reference/`, which runs OpenCV's `ppf_match_3d` and Open3D's ICP on the
 //! very same inputs.
 //!
-//! `cargo run -p grasp-core --release --example registration_benchmark -- --trials 10 [--export DIR]`
+//! `cargo run -p grasp-sim --release --example registration_benchmark -- --trials 10 [--export DIR]`
 //!
 //! Occlusion is a contiguous loss: the view's object points beyond a plane of random
 //! orientation through the object are dropped until the requested share is gone, like a nearer
@@ -26,12 +26,11 @@ use grasp_core::registration::{
     PreparedScene, RegistrationConfig, ScenePrepConfig, Upright, prepare_scene, register,
 };
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::generate::{TABLE_HALF_EXTENTS, look_at};
-use grasp_core::scene::render::LabeledCloud;
 use grasp_core::scene::shape::TABLE_LABEL;
-use grasp_core::scene::{
-    Camera, FunctionalKind, FunctionalObject, NoiseLevel, Scene, SceneFrame, Table, render,
-};
+use grasp_core::scene::{Camera, FunctionalKind, FunctionalObject, Scene, SceneFrame, Table};
+use grasp_sim::scene::generate::{TABLE_HALF_EXTENTS, look_at};
+use grasp_sim::scene::render::LabeledCloud;
+use grasp_sim::scene::{NoiseLevel, render};
 
 const SUCCESS_ROTATION_DEG: Real = 2.0;
 const SUCCESS_TRANSLATION_M: Real = 0.005;

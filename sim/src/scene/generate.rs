@@ -11,13 +11,15 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use crate::error::{Error, Result};
-use crate::math::{Point, Pose, Real, Rotation, Vector, na};
-use crate::rng::SplitMix64;
-use crate::scene::description::{Camera, Scene, SceneFrame, Table};
+use grasp_core::error::{Error, Result};
+use grasp_core::math::{Point, Pose, Real, Rotation, Vector, na};
+use grasp_core::rng::SplitMix64;
+use grasp_core::scene::description::{Camera, Scene, SceneFrame, Table};
+use grasp_core::scene::shape::{Label, ObjectShape, SceneObject};
+use grasp_core::scene::ycb::Split;
+
 use crate::scene::resting;
-use crate::scene::shape::{Label, ObjectShape, SceneObject};
-use crate::scene::ycb::{Split, YcbLibrary};
+use crate::scene::ycb::YcbLibrary;
 
 /// Where the generator's objects come from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,7 +280,7 @@ fn is_free(
         if gap.norm() >= clearance {
             continue;
         }
-        let d = crate::geometry::shape_distance(
+        let d = grasp_core::geometry::shape_distance(
             pose,
             placement_proxy(shape),
             &other.pose,
@@ -296,7 +298,7 @@ fn is_free(
 /// scene went from 31 s to 24 ms, `cargo bench --bench ycb`). The hull contains the mesh, so hull distances bound the true ones from
 /// below and the clearance holds on the meshes too; objects are not placed inside another's hull
 /// (nothing is set into a bowl).
-fn placement_proxy(shape: &ObjectShape) -> &dyn crate::math::parry::shape::Shape {
+fn placement_proxy(shape: &ObjectShape) -> &dyn grasp_core::math::parry::shape::Shape {
     match shape {
         ObjectShape::Mesh(m) => match m.convex_hull() {
             Some(hull) => hull,
@@ -343,7 +345,7 @@ pub fn look_at(eye: &Point, target: &Point) -> Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::shape::ObjectShape;
+    use grasp_core::scene::shape::ObjectShape;
     use proptest::prelude::*;
 
     fn table_distance(scene: &Scene, o: &SceneObject) -> Real {

@@ -1,14 +1,15 @@
 //! Writes the functional object models of the registration library as `graspd-object/1` files
 //! (`door_lever.json`, `drawer_pull.json`, `kettle.json`) under `--out` (default
-//! `models/objects`), from `FunctionalObject::nominal` (see `grasp_core::scene::functional_model`).
+//! `models/objects`), from `FunctionalObject::nominal` (see `grasp_sim::scene::functional_model`).
 //!
-//! `cargo run -p grasp-core --example make_object_models -- --out models/objects`; `--check`
+//! `cargo run -p grasp-sim --example make_object_models -- --out models/objects`; `--check`
 //! compares instead of writing and exits with 1 on any difference.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use grasp_core::scene::{FunctionalKind, object_model_id, object_model_json};
+use grasp_core::scene::FunctionalKind;
+use grasp_sim::scene::{object_model_id, object_model_json};
 
 #[path = "common/generated.rs"]
 mod generated;

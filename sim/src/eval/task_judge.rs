@@ -16,15 +16,15 @@
 //! The task ground truth is the evaluator's own antipodal sampler run on the functional parts
 //! only, each sampled grasp kept when it passes the same judgement.
 
-use crate::constraints::task::{TaskAssessment, TaskDescriptor, TaskFailure, assess};
-use crate::error::Result;
-use crate::eval::closing::Evaluator;
-use crate::eval::ground_truth::{GroundTruthConfig, GroundTruthGrasp, sample_objects};
-use crate::eval::verdict::{EvalConfig, Verdict, VerdictReason};
-use crate::grasp::Grasp;
-use crate::gripper::GripperGeometry;
-use crate::scene::functional::TaskFrame;
-use crate::scene::{Label, Scene};
+use grasp_core::constraints::task::{TaskAssessment, TaskDescriptor, TaskFailure, assess};
+use grasp_core::error::Result;
+use grasp_core::eval::closing::Evaluator;
+use grasp_core::eval::ground_truth::{GroundTruthConfig, GroundTruthGrasp, sample_objects};
+use grasp_core::eval::verdict::{EvalConfig, Verdict, VerdictReason};
+use grasp_core::grasp::Grasp;
+use grasp_core::gripper::GripperGeometry;
+use grasp_core::scene::functional::TaskFrame;
+use grasp_core::scene::{Label, Scene};
 
 /// Why a grasp does or does not serve the task, first failure first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -67,7 +67,7 @@ impl TaskVerdict {
     }
 
     /// The evaluator's verdict with `success` replaced by the task success: what
-    /// [`crate::eval::metrics::compute`] ranks for the task's precision@k.
+    /// [`grasp_core::eval::metrics::compute`] ranks for the task's precision@k.
     pub fn as_task_verdict(&self) -> Verdict {
         Verdict {
             success: self.success(),
@@ -171,9 +171,9 @@ impl<'a> TaskJudge<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::fixtures::{box_on_table, scene as on_table};
-    use crate::math::{Pose, Rotation, Vector, na};
-    use crate::scene::functional::{FunctionalKind, FunctionalObject};
+    use grasp_core::eval::fixtures::{box_on_table, scene as on_table};
+    use grasp_core::math::{Pose, Rotation, Vector, na};
+    use grasp_core::scene::functional::{FunctionalKind, FunctionalObject};
 
     /// The nominal door alone on a table, in the table frame; (all part labels, functional).
     fn door() -> (Scene, FunctionalObject, (Vec<Label>, Vec<Label>)) {

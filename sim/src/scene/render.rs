@@ -10,15 +10,16 @@
 //! bounding box) and a ray/bounding-box test, so the exact ray cast only runs for rays that can
 //! hit the shape and that would be closer than the current hit.
 
-use crate::cloud::io::{DepthEncoding, DepthImage, Intrinsics};
-use crate::error::Result;
-use crate::math::parry::bounding_volume::Aabb as ParryAabb;
-use crate::math::parry::query::{Ray, RayCast};
-use crate::math::{Point, Pose, Real};
-use crate::rng::SplitMix64;
-use crate::scene::description::{Camera, Scene};
+use grasp_core::cloud::io::{DepthEncoding, DepthImage, Intrinsics};
+use grasp_core::error::Result;
+use grasp_core::math::parry::bounding_volume::Aabb as ParryAabb;
+use grasp_core::math::parry::query::{Ray, RayCast};
+use grasp_core::math::{Point, Pose, Real};
+use grasp_core::rng::SplitMix64;
+use grasp_core::scene::description::{Camera, Scene};
+use grasp_core::scene::shape::{Label, ObjectShape, TABLE_LABEL};
+
 use crate::scene::noise::{self, NoiseLevel};
-use crate::scene::shape::{Label, ObjectShape, TABLE_LABEL};
 
 /// A rendered depth image with its ground-truth labels.
 #[derive(Debug, Clone, PartialEq)]
@@ -222,10 +223,10 @@ fn render_exact(scene: &Scene) -> (DepthFrame, Vec<Real>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::parry::query::PointQuery;
-    use crate::math::{Rotation, Vector};
-    use crate::scene::fixtures::{facing_table, object};
-    use crate::scene::shape::ObjectShape;
+    use grasp_core::math::parry::query::PointQuery;
+    use grasp_core::math::{Rotation, Vector};
+    use grasp_core::scene::fixtures::{facing_table, object};
+    use grasp_core::scene::shape::ObjectShape;
 
     fn pixel(frame: &DepthFrame, u: usize, v: usize) -> (Real, Option<Label>) {
         let i = v * frame.width as usize + u;
@@ -334,7 +335,7 @@ mod tests {
         let frame = render(&scene, NoiseLevel::None, 0).unwrap();
         let ours = frame.back_project();
         let image = frame.to_depth_image();
-        let read = crate::cloud::io::depth::decode(&image, &Default::default()).unwrap();
+        let read = grasp_core::cloud::io::depth::decode(&image, &Default::default()).unwrap();
         let finite: Vec<_> = read.points.iter().filter(|p| p.z.is_finite()).collect();
         assert_eq!(finite.len(), ours.points.len());
         for (a, b) in ours.points.iter().zip(finite) {
@@ -366,7 +367,7 @@ mod tests {
         );
         let frames = [
             ObjectShape::cuboid(h).unwrap(),
-            crate::scene::shape::box_mesh(h),
+            grasp_core::scene::shape::box_mesh(h),
         ]
         .map(|shape| {
             let mut scene = facing_table(0.8, 160, 120);

@@ -3,10 +3,10 @@
 //! 0–3 primitive distractors, the three SPEC noise levels in turn; seeds 800 000 + 10 000·task +
 //! scene), each planned by the three arms (planner alone, + scene constraints, full
 //! dual-constraint pipeline) with each `--planner`, every returned grasp judged by the evaluator
-//! against the TRUE scene and task frame (`grasp_core::eval::task_benchmark`). Writes
+//! against the TRUE scene and task frame (`grasp_sim::eval::task_benchmark`). Writes
 //! `report.md` and one precision–recall SVG per task to `--out`, and prints the report.
 //!
-//! `cargo run -p grasp-core --release --example task_benchmark -- --scenes 10 --planner
+//! `cargo run -p grasp-sim --release --example task_benchmark -- --scenes 10 --planner
 //! geometric,network --model models/grasp_net.onnx --out docs/bench/task`
 
 use std::fmt::Write as _;
@@ -15,16 +15,17 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Instant;
 
-use grasp_core::eval::task_benchmark::{
-    Arm, ArmRun, ArmSummary, BenchConfig, BenchScene, MAX_DISTRACTORS, TARGET_PRECISION,
-    TARGET_RECALL, build_scene, run_arm,
-};
-use grasp_core::eval::{TaskOutcome, VerdictReason};
+use grasp_core::eval::VerdictReason;
 use grasp_core::math::Real;
 use grasp_core::network::NetworkModel;
 use grasp_core::pipeline::{Pipeline, PlannerKind, RejectReason};
-use grasp_core::plot::{LineChart, Series};
 use grasp_core::scene::FunctionalKind;
+use grasp_sim::eval::TaskOutcome;
+use grasp_sim::eval::task_benchmark::{
+    Arm, ArmRun, ArmSummary, BenchConfig, BenchScene, MAX_DISTRACTORS, TARGET_PRECISION,
+    TARGET_RECALL, build_scene, run_arm,
+};
+use grasp_sim::plot::{LineChart, Series};
 
 struct Args {
     scenes: usize,
@@ -211,7 +212,7 @@ fn write_report(out: &mut String, args: &Args, tasks: &[TaskRuns]) -> std::fmt::
     let planners: Vec<&str> = args.planners.iter().map(|p| p.as_str()).collect();
     writeln!(
         out,
-        "Command: `cargo run -p grasp-core --release --example task_benchmark -- --scenes {} \
+        "Command: `cargo run -p grasp-sim --release --example task_benchmark -- --scenes {} \
          --planner {}{} --out {}`.\n",
         args.scenes,
         planners.join(","),

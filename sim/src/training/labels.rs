@@ -7,14 +7,14 @@
 //! The contacts are where the evaluator's closing simulation stops the pads ([`Verdict`]'s
 //! contacts): the evaluator is reused, never re-implemented.
 //!
-//! [`Verdict`]: crate::eval::Verdict
+//! [`Verdict`]: grasp_core::eval::Verdict
 
-use crate::cloud::index::PointIndex;
-use crate::error::Result;
-use crate::eval::{Evaluator, GroundTruthGrasp};
-use crate::grasp::Grasp;
-use crate::gripper::GripperGeometry;
-use crate::math::{Point, Pose, Real};
+use grasp_core::cloud::index::PointIndex;
+use grasp_core::error::Result;
+use grasp_core::eval::{Evaluator, GroundTruthGrasp};
+use grasp_core::grasp::Grasp;
+use grasp_core::gripper::GripperGeometry;
+use grasp_core::math::{Point, Pose, Real};
 
 /// A successful ground-truth grasp and the two points its pads touch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +134,7 @@ pub fn label_points(
         }
         let sight = (p - viewpoint).normalize();
         let key = |j: usize| {
-            let approach = grasps[j].grasp.pose.rotation * crate::math::Vector::z();
+            let approach = grasps[j].grasp.pose.rotation * grasp_core::math::Vector::z();
             (-approach.dot(&sight), grasps[j].quality_mu, j)
         };
         near.sort_by(|&a, &b| {
@@ -163,9 +163,9 @@ pub fn label_points(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::{EvalConfig, GroundTruthConfig, ground_truth};
-    use crate::math::{Rotation, Vector};
     use crate::scene::{GeneratorConfig, generate};
+    use grasp_core::eval::{EvalConfig, GroundTruthConfig, ground_truth};
+    use grasp_core::math::{Rotation, Vector};
 
     fn grasp_at(x: Real, approach_tilt: Real, mu: Real) -> LabelGrasp {
         let rotation = Rotation::from_axis_angle(&Vector::y_axis(), approach_tilt);

@@ -4,10 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::{Error, Result};
-use crate::network::input::NetworkInput;
-use crate::network::labels::PointLabels;
-use crate::network::npy;
+use grasp_core::error::{Error, Result};
+use grasp_core::network::input::NetworkInput;
+use grasp_core::network::npy;
+
+use crate::training::labels::PointLabels;
 
 /// One training sample: the network input and its labels.
 #[derive(Debug, Clone)]
@@ -147,12 +148,12 @@ impl ShardBuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cloud::PointCloud;
-    use crate::cloud::index::PointIndex;
-    use crate::math::{Point, Vector};
-    use crate::network::indexing::IndexingConfig;
-    use crate::pipeline::ObjectCloud;
-    use crate::rng::SplitMix64;
+    use grasp_core::cloud::PointCloud;
+    use grasp_core::cloud::index::PointIndex;
+    use grasp_core::math::{Point, Vector};
+    use grasp_core::network::indexing::IndexingConfig;
+    use grasp_core::pipeline::ObjectCloud;
+    use grasp_core::rng::SplitMix64;
 
     fn sample(seed: u64) -> TrainingSample {
         let mut rng = SplitMix64::new(seed);
@@ -161,7 +162,7 @@ mod tests {
             .collect();
         let objects = ObjectCloud {
             index: PointIndex::new(&points).unwrap(),
-            samples: crate::cloud::fps::farthest_point_sampling(&points, 64, 0).unwrap(),
+            samples: grasp_core::cloud::fps::farthest_point_sampling(&points, 64, 0).unwrap(),
             cloud: PointCloud::new(points)
                 .unwrap()
                 .with_normals(vec![Vector::z(); 80])
