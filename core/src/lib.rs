@@ -21,8 +21,10 @@ pub mod planner;
 pub mod plot;
 pub mod ranking;
 pub mod registration;
+pub mod report;
 pub mod rng;
 pub mod robot;
 pub mod scene;
+pub mod view;
 
 pub use error::{Error, ErrorKind, Result};

@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use crate::constraints::scene::Accepted;
 use crate::grasp::{center_distance, symmetric_angle};
 use crate::math::Real;
-use crate::pipeline::{RejectReason, Rejections};
+use crate::report::{RejectReason, Rejections};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RankingConfig {

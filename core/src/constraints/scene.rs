@@ -17,8 +17,8 @@ use crate::geometry::OrientedBox;
 use crate::grasp::Grasp;
 use crate::gripper::{GripperGeometry, PointClass, box_distance, grow_run};
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
-use crate::pipeline::{RejectReason, Rejections};
-use crate::planner::SceneView;
+use crate::report::{RejectReason, Rejections};
+use crate::view::SceneView;
 
 /// Weights of the stability term; they sum to 1 so that the quality stays in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -17,7 +17,8 @@ use crate::eval::request::{
 use crate::eval::verdict::Verdict;
 use crate::geometry::Plane;
 use crate::math::{Point, Pose, Real, Rotation, Vector};
-use crate::pipeline::{PreprocessConfig, Timings};
+use crate::pipeline::PreprocessConfig;
+use crate::report::Timings;
 use crate::scene::{Label, ObjectLibrary, SceneObject, TABLE_LABEL, Table};
 
 /// Half size (m) of the slab that stands for an infinite table plane, around the objects'

@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::math::{Point, Real, Vector};
 use crate::network::indexing::{self, IndexingConfig, NetworkIndices};
-use crate::pipeline::ObjectCloud;
+use crate::view::ObjectCloud;
 
 #[derive(Debug, Clone)]
 pub struct NetworkInput {

@@ -17,11 +17,15 @@ mod task_stage;
 mod task_tests;
 
 pub use plan::{Pipeline, PlanSwitches};
-pub use preprocess::{ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
+pub use preprocess::{PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
 pub use request::{Limits, PlanRequest, PlannerKind, TaskKind};
-pub use response::{
-    CloudStats, ModelInfo, PlanResponse, PlannedGrasp, RejectReason, Rejections, Timings,
+pub use response::{CloudStats, ModelInfo, PlanResponse, PlannedGrasp};
+
+// The shared result types' former home, kept for the crates that import them from here.
+pub use crate::report::{
+    MAX_REJECTED_PER_REASON, RejectReason, RejectedGrasp, RejectedLog, Rejections, Timings,
 };
+pub use crate::view::ObjectCloud;
 pub use robot::{
     MAX_TCP_OFFSET, MAX_TRAJECTORY_RATE_BUDGET, RobotPlan, RobotRequest, default_camera_to_base,
     plan_grasp,
@@ -29,7 +33,6 @@ pub use robot::{
 pub use task::{PlanTask, TaskParams, resolve_task, task_frame};
 pub use task_locate::{MIN_PART_FITNESS, MIN_REGISTRATION_FITNESS, functional_group, locate_task};
 pub use task_stage::{
-    FOCUS_RADIUS, FrameSource, MAX_REJECTED_PER_REASON, ObjectRegistration, RejectedGrasp,
-    RejectedLog, TaskGeometry, TaskReport, focus_samples, reject_reason, task_axes, task_filter,
-    task_score,
+    FOCUS_RADIUS, FrameSource, ObjectRegistration, TaskGeometry, TaskReport, focus_samples,
+    reject_reason, task_axes, task_filter, task_score,
 };

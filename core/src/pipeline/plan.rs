@@ -7,21 +7,19 @@ use crate::constraints::visibility::{self, VisibilityMap};
 use crate::error::Result;
 use crate::network::decode::{APPROACH_SPINS, DecodeConfig};
 use crate::network::{self, IndexingConfig, NetworkInput, NetworkModel};
-use crate::pipeline::preprocess::{
-    ObjectCloud, PreprocessConfig, PreprocessInput, Preprocessed, preprocess,
-};
+use crate::pipeline::preprocess::{PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
 use crate::pipeline::{
-    Limits, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, PlannerKind, RejectReason,
-    RejectedLog, Rejections, Timings, focus_samples, locate_task, plan_grasp, resolve_task,
-    task_axes, task_filter,
+    Limits, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, PlannerKind, focus_samples,
+    locate_task, plan_grasp, resolve_task, task_axes, task_filter,
 };
 use crate::planner::{
-    ContactNeighborhood, GeometricConfig, SceneView, generate_candidates, generate_with_axes,
-    place_hand,
+    ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
 };
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
 use crate::registration::ModelLibrary;
+use crate::report::{RejectReason, RejectedLog, Rejections, Timings};
 use crate::rng::SplitMix64;
+use crate::view::{ObjectCloud, SceneView};
 
 /// The planning pipeline with its configuration and, when loaded, its network.
 #[derive(Debug, Clone)]

@@ -10,8 +10,10 @@ use crate::cloud::{PointCloud, RawCloud, crop, fps, normals, voxel};
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Plane};
 use crate::math::{Point, Real};
-use crate::pipeline::{CloudStats, Timings};
+use crate::pipeline::CloudStats;
+use crate::report::Timings;
 use crate::rng::SplitMix64;
+use crate::view::ObjectCloud;
 
 /// Preprocessing parameters (SPEC pipeline step 2). Not per request: they are properties of the
 /// sensor and of the deployment, set once at startup.
@@ -56,17 +58,6 @@ pub struct PreprocessInput<'a> {
     pub table: Option<Plane>,
     /// Points kept by farthest point sampling (paper eq. 2.5).
     pub num_points: usize,
-}
-
-/// The object points above the table, with their normals, index and FPS sample.
-#[derive(Debug)]
-pub struct ObjectCloud {
-    /// Object points with unit normals oriented to the viewpoint.
-    pub cloud: PointCloud,
-    /// Spatial index over `cloud`'s points.
-    pub index: PointIndex,
-    /// FPS indices into `cloud` in selection order (prefix-consistent: the first k are FPS-k).
-    pub samples: Vec<usize>,
 }
 
 /// What preprocessing produced.

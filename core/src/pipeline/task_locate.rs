@@ -21,12 +21,13 @@ use crate::geometry::Plane;
 use crate::math::parry::query;
 use crate::math::{Point, Pose, Real, Rotation, Vector};
 use crate::pipeline::task::PlanTask;
-use crate::pipeline::{FrameSource, ObjectRegistration, TaskGeometry, TaskReport, Timings};
+use crate::pipeline::{FrameSource, ObjectRegistration, TaskGeometry, TaskReport};
 use crate::registration::request::UPRIGHT_TILT;
 use crate::registration::{
     IcpConfig, IcpTarget, ModelLibrary, Registration, RegistrationConfig, RegistrationModel,
     ScenePrepConfig, TableSource, Upright, icp, prepare_scene, register,
 };
+use crate::report::Timings;
 use crate::rng::SplitMix64;
 use crate::scene::functional::FunctionalObject;
 

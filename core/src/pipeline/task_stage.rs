@@ -9,7 +9,8 @@ use crate::constraints::task_part::{PART_TOLERANCE, PartGeometry};
 use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
-use crate::pipeline::{RejectReason, Rejections, TaskKind};
+use crate::pipeline::TaskKind;
+use crate::report::{RejectReason, RejectedLog, Rejections};
 use crate::rng::SplitMix64;
 use crate::scene::functional::TaskFrame;
 
@@ -178,54 +179,6 @@ pub fn task_axes(
         .collect()
 }
 
-/// A candidate dropped by a filter, for `return_rejected`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RejectedGrasp {
-    pub grasp: Grasp,
-    pub reason: RejectReason,
-}
-
-/// At most this many rejected candidates are returned per reason (`return_rejected`): enough to
-/// see what a filter refuses, and a bounded response (14 reasons × 16 = 224 grasps at most)
-/// whatever the candidate count.
-pub const MAX_REJECTED_PER_REASON: usize = 16;
-
-/// Collects rejected candidates, first [`MAX_REJECTED_PER_REASON`] of each reason in pipeline
-/// order, when enabled.
-#[derive(Debug, Default)]
-pub struct RejectedLog {
-    enabled: bool,
-    kept: Rejections,
-    grasps: Vec<RejectedGrasp>,
-}
-
-impl RejectedLog {
-    pub fn new(enabled: bool) -> Self {
-        Self {
-            enabled,
-            ..Self::default()
-        }
-    }
-
-    pub fn enabled(&self) -> bool {
-        self.enabled
-    }
-
-    pub fn push(&mut self, grasp: &Grasp, reason: RejectReason) {
-        if self.enabled && self.kept.get(reason) < MAX_REJECTED_PER_REASON {
-            self.kept.add(reason);
-            self.grasps.push(RejectedGrasp {
-                grasp: *grasp,
-                reason,
-            });
-        }
-    }
-
-    pub fn into_grasps(self) -> Vec<RejectedGrasp> {
-        self.grasps
-    }
-}
-
 /// The task filter (eq. 2.13) over the scene filter's survivors: failures are counted (and
 /// logged), the rest get the [`task_score`]. `contacts_known` says whether `accepted` came from
 /// the scene filter (whose contacts the part test uses) or are unchecked candidates.
@@ -269,25 +222,5 @@ mod tests {
         // Out-of-range feasibility is clamped, the result stays in [0, 1].
         assert_eq!(task_score(1.0, 3.0), 1.0);
         assert_eq!(task_score(0.0, 1.0), 0.0);
-    }
-
-    #[test]
-    fn the_log_keeps_the_first_of_each_reason() {
-        let g = Grasp {
-            pose: Pose::identity(),
-            width: 0.02,
-            score: 0.5,
-        };
-        let mut off = RejectedLog::new(false);
-        off.push(&g, RejectReason::TaskPart);
-        assert!(off.into_grasps().is_empty());
-        let mut log = RejectedLog::new(true);
-        for _ in 0..MAX_REJECTED_PER_REASON + 5 {
-            log.push(&g, RejectReason::TaskPart);
-        }
-        log.push(&g, RejectReason::TaskTorque);
-        let kept = log.into_grasps();
-        assert_eq!(kept.len(), MAX_REJECTED_PER_REASON + 1);
-        assert_eq!(kept.last().unwrap().reason, RejectReason::TaskTorque);
     }
 }

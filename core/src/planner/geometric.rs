@@ -13,9 +13,9 @@
 use crate::grasp::Grasp;
 use crate::gripper::{GripperGeometry, grow_run};
 use crate::math::{Point, Pose, Real, Rotation, UnitVector, Vector, na};
-use crate::pipeline::{RejectReason, Rejections};
-use crate::planner::SceneView;
+use crate::report::{RejectReason, Rejections};
 use crate::rng::SplitMix64;
+use crate::view::SceneView;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeometricConfig {

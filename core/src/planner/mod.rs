@@ -6,112 +6,16 @@ pub use geometric::{
     ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
 };
 
-use crate::cloud::PointCloud;
-use crate::cloud::index::PointIndex;
-use crate::constraints::visibility::VisibilityMap;
-use crate::error::{Error, Result};
-use crate::geometry::{OrientedBox, Plane};
-use crate::math::{Point, Vector};
-
-/// What the planners and the scene constraints see of a preprocessed scene.
-///
-/// Invariants (checked by [`SceneView::new`]): the cloud carries unit normals oriented towards the
-/// camera, the index was built over exactly this cloud, every sample indexes the cloud.
-#[derive(Debug, Clone, Copy)]
-pub struct SceneView<'a> {
-    cloud: &'a PointCloud,
-    normals: &'a [Vector],
-    index: &'a PointIndex,
-    samples: &'a [usize],
-    /// The support plane (normal towards the objects), if one was found or given.
-    pub table: Option<Plane>,
-    /// Declared obstacle boxes, in the cloud frame.
-    pub obstacles: &'a [OrientedBox],
-    /// The camera center in the cloud frame.
-    pub viewpoint: Point,
-    /// Free space as seen from the viewpoint; without it, hidden space is not checked.
-    pub visibility: Option<&'a VisibilityMap>,
-}
-
-impl<'a> SceneView<'a> {
-    /// `cloud`: the dense (voxelized) observed points above the table, with normals; `index`:
-    /// over `cloud`; `samples`: indices into `cloud` of the contact candidates (FPS).
-    pub fn new(
-        cloud: &'a PointCloud,
-        index: &'a PointIndex,
-        samples: &'a [usize],
-        viewpoint: Point,
-    ) -> Result<Self> {
-        let normals = cloud.normals().ok_or_else(|| {
-            Error::invalid("cloud", "the planner needs normals; none were estimated")
-        })?;
-        if index.len() != cloud.len() {
-            return Err(Error::Internal(format!(
-                "the point index has {} points but the cloud {}",
-                index.len(),
-                cloud.len()
-            )));
-        }
-        if let Some(&bad) = samples.iter().find(|&&i| i >= cloud.len()) {
-            return Err(Error::Internal(format!(
-                "sample index {bad} is outside the cloud of {} points",
-                cloud.len()
-            )));
-        }
-        if !viewpoint.iter().all(|v| v.is_finite()) {
-            return Err(Error::invalid("viewpoint", "must be finite"));
-        }
-        Ok(Self {
-            cloud,
-            normals,
-            index,
-            samples,
-            table: None,
-            obstacles: &[],
-            viewpoint,
-            visibility: None,
-        })
-    }
-
-    pub fn with_table(self, table: Option<Plane>) -> Self {
-        Self { table, ..self }
-    }
-
-    pub fn with_obstacles(self, obstacles: &'a [OrientedBox]) -> Self {
-        Self { obstacles, ..self }
-    }
-
-    pub fn with_visibility(self, visibility: Option<&'a VisibilityMap>) -> Self {
-        Self { visibility, ..self }
-    }
-
-    pub fn cloud(&self) -> &'a PointCloud {
-        self.cloud
-    }
-
-    pub fn points(&self) -> &'a [Point] {
-        self.cloud.points()
-    }
-
-    /// Unit normals, one per point, oriented towards the camera.
-    pub fn normals(&self) -> &'a [Vector] {
-        self.normals
-    }
-
-    pub fn index(&self) -> &'a PointIndex {
-        self.index
-    }
-
-    pub fn samples(&self) -> &'a [usize] {
-        self.samples
-    }
-}
+pub use crate::view::SceneView;
 
 /// Synthetic tabletop clouds with exact normals for the tests of the planner, the scene
 /// constraints and the ranking: the table is z = 0 (normal +z) and the camera looks down on it.
 #[cfg(test)]
 pub(crate) mod testing {
-    use super::*;
+    use crate::cloud::PointCloud;
+    use crate::cloud::index::PointIndex;
+    use crate::geometry::Plane;
+    use crate::math::{Point, Vector};
     use crate::math::{Pose, Real};
     use crate::rng::SplitMix64;
 

@@ -7,7 +7,7 @@ use super::ppf::PpfModel;
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, Vector};
-use crate::pipeline::Timings;
+use crate::report::Timings;
 use crate::rng::SplitMix64;
 
 /// The fine ICP pass uses at most this many model points (every k-th beyond it): a denser

@@ -14,7 +14,7 @@ use crate::cloud::{PointCloud, normals};
 use crate::error::{Error, Result};
 use crate::geometry::Plane;
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
-use crate::pipeline::Timings;
+use crate::report::Timings;
 use crate::rng::SplitMix64;
 use crate::scene::surface::{sample_surface, thin};
 use crate::scene::{FunctionalKind, FunctionalObject, TaskFrame};

@@ -10,7 +10,7 @@ use crate::cloud::{PointCloud, normals, voxel};
 use crate::error::{Error, Result};
 use crate::geometry::Plane;
 use crate::math::{Point, Real};
-use crate::pipeline::Timings;
+use crate::report::Timings;
 use crate::rng::SplitMix64;
 
 /// Where the table plane comes from.
