@@ -283,6 +283,21 @@ const HIDDEN_SIDE_MARGIN: Real = 0.01;
 /// Largest |cos| between a hidden pad's axis and the line of sight: sin 30°.
 const HIDDEN_MAX_SIGHT_COS: Real = 0.5;
 
+/// The observed points of one grasp's neighborhood that the open gripper's parts meet.
+struct ClosingRegion {
+    /// Points between the pads (grasp frame) with their cloud index.
+    closing: Vec<(Point, usize)>,
+    /// x of every point inside the fingers' footprint (grasp frame), ascending.
+    footprint_x: Vec<Real>,
+    /// A point beside or under a finger: a collision unless the object runs past the pads (then
+    /// the grasp is too wide, which [`width_run`] reports first).
+    finger_side_collision: bool,
+    /// The grasp frame's axes in the cloud frame (the rotation's columns).
+    axes: [Vector; 3],
+}
+
+/// Checks (a), (d), (e), (f), (g) on the observed points and the stability term: the closing
+/// region, the run of points the fingers must span, each pad's contact, the quality.
 fn check_observed_points(
     view: &SceneView,
     gripper: &GripperGeometry,
@@ -290,8 +305,40 @@ fn check_observed_points(
     grasp: &Grasp,
     neighbors: &[Neighbor],
 ) -> Result<Accepted, RejectReason> {
-    let eps = config.clearance;
     let width = gripper.clamp_width(grasp.width);
+    let region = closing_region(view, gripper, config, grasp, width, neighbors)?;
+    let (x_min, x_max) = width_run(gripper, config, &region)?;
+    let pad_axis = region.axes[0];
+    let (left, left_len) = pad_contact(view, config, &region, -pad_axis, x_min)?;
+    let (right, right_len) = pad_contact(view, config, &region, pad_axis, x_max)?;
+    let quality = stability(
+        gripper,
+        config,
+        [&left, &right],
+        [left_len, right_len],
+        0.5 * (x_min + x_max),
+        width,
+    );
+    Ok(Accepted {
+        grasp: *grasp,
+        quality,
+        score: (grasp.score.clamp(0.0, 1.0) * quality).clamp(0.0, 1.0),
+        contacts: [left, right],
+    })
+}
+
+/// Sorts the neighbors into the closing region, the fingers' footprint and the finger-side
+/// collisions of the gripper opened to `width`; a point within ε behind the palm face is a
+/// cloud collision at once.
+fn closing_region(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    grasp: &Grasp,
+    width: Real,
+    neighbors: &[Neighbor],
+) -> Result<ClosingRegion, RejectReason> {
+    let eps = config.clearance;
     // Local coordinates through the transposed rotation, rejecting by |y| first: every part and
     // the closing region lie within the finger depth in y, so most neighbors cost one dot product.
     let rot = grasp.pose.rotation.to_rotation_matrix();
@@ -305,9 +352,12 @@ fn check_observed_points(
     let points = view.points();
     let open = gripper.opened(width);
     let palm_face = gripper.palm_face_z();
-    let mut closing: Vec<(Point, usize)> = Vec::new();
-    let mut footprint_x: Vec<Real> = Vec::new();
-    let mut finger_side_collision = false;
+    let mut region = ClosingRegion {
+        closing: Vec::new(),
+        footprint_x: Vec::new(),
+        finger_side_collision: false,
+        axes,
+    };
     for n in neighbors {
         let d = points[n.index].coords - origin;
         let y = axes[1].dot(&d);
@@ -317,115 +367,137 @@ fn check_observed_points(
         let local = Point::new(axes[0].dot(&d), y, axes[2].dot(&d));
         let in_footprint = open.in_footprint(&local);
         match open.classify(eps, &local) {
-            PointClass::Closing => closing.push((local, n.index)),
+            PointClass::Closing => region.closing.push((local, n.index)),
             // Beside or under a finger a point may be the object itself running past the pads
-            // (too wide, decided below); behind the palm face it is an obstacle at once.
-            PointClass::Collision(..) if local.z >= palm_face => finger_side_collision = true,
+            // (too wide, decided later); behind the palm face it is an obstacle at once.
+            PointClass::Collision(..) if local.z >= palm_face => {
+                region.finger_side_collision = true
+            }
             PointClass::Collision(..) => return Err(RejectReason::CollisionCloud),
             PointClass::Clear => {}
         }
         if in_footprint {
-            footprint_x.push(local.x);
+            region.footprint_x.push(local.x);
         }
     }
+    region.footprint_x.sort_by(Real::total_cmp);
+    Ok(region)
+}
 
-    if closing.len() < config.min_closing_points.max(1) {
+/// The closing region's extent along x, after checks (d) no contact, (e) too wide (the run of
+/// footprint points a finger cannot pass between, grown from the closing region) and (a) for
+/// the finger sides.
+fn width_run(
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    region: &ClosingRegion,
+) -> Result<(Real, Real), RejectReason> {
+    let eps = config.clearance;
+    if region.closing.len() < config.min_closing_points.max(1) {
         return Err(RejectReason::NoContact);
     }
-    let (x_min, x_max) = closing
+    let (x_min, x_max) = region
+        .closing
         .iter()
         .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), (p, _)| {
             (lo.min(p.x), hi.max(p.x))
         });
-    footprint_x.sort_by(Real::total_cmp);
     // A finger needs its thickness plus ε on both sides to pass between two points.
     let gap = gripper.finger_thickness + 2.0 * eps;
-    let (run_lo, run_hi) = grow_run(&footprint_x, x_min, x_max, gap);
+    let (run_lo, run_hi) = grow_run(&region.footprint_x, x_min, x_max, gap);
     if run_hi - run_lo > gripper.max_width {
         return Err(RejectReason::TooWide);
     }
-    if finger_side_collision {
+    if region.finger_side_collision {
         return Err(RejectReason::CollisionCloud);
     }
+    Ok((x_min, x_max))
+}
 
+/// The contact of the pad on `pad_axis` (the direction from the contact towards the pad), whose
+/// patch is the closing points within the contact band of `edge`, and the patch's extent along
+/// the finger (z). Checks (f) n·s > 0 and (g) the friction cone on the patch's mean normal (one
+/// noisy normal does not veto a grasp), unless the patch is a silhouette ([`is_silhouette`]).
+fn pad_contact(
+    view: &SceneView,
+    config: &SceneConfig,
+    region: &ClosingRegion,
+    pad_axis: Vector,
+    edge: Real,
+) -> Result<(Contact, Real), RejectReason> {
+    let points = view.points();
     let normals = view.normals();
     let cos_limit = config.friction.max(0.0).atan().cos();
-    let mut contacts = [None, None];
-    for (slot, (toward, edge)) in [(-1.0, x_min), (1.0, x_max)].into_iter().enumerate() {
-        let mut sum_p = Vector::zeros();
-        let mut sum_n = Vector::zeros();
-        let (mut z_lo, mut z_hi, mut count) = (Real::INFINITY, Real::NEG_INFINITY, 0usize);
-        for (p, i) in &closing {
-            if (p.x - edge).abs() <= config.contact_band {
-                sum_p += points[*i].coords;
-                sum_n += normals[*i];
-                z_lo = z_lo.min(p.z);
-                z_hi = z_hi.max(p.z);
-                count += 1;
+    let mut sum_p = Vector::zeros();
+    let mut sum_n = Vector::zeros();
+    let (mut z_lo, mut z_hi, mut count) = (Real::INFINITY, Real::NEG_INFINITY, 0usize);
+    for (p, i) in &region.closing {
+        if (p.x - edge).abs() <= config.contact_band {
+            sum_p += points[*i].coords;
+            sum_n += normals[*i];
+            z_lo = z_lo.min(p.z);
+            z_hi = z_hi.max(p.z);
+            count += 1;
+        }
+    }
+    let point = Point::from(sum_p / count as Real);
+    let normal = UnitVector::try_new(sum_n, 1e-9);
+    let observed = match normal {
+        None => Err(RejectReason::ContactNormal),
+        Some(n) => {
+            let cos = n.dot(&pad_axis);
+            if cos <= 0.0 {
+                Err(RejectReason::ContactNormal)
+            } else if cos < cos_limit {
+                Err(RejectReason::NotAntipodal)
+            } else {
+                Ok((n, cos))
             }
         }
-        let pad_axis = axes[0] * toward;
-        let point = Point::from(sum_p / count as Real);
-        let normal = UnitVector::try_new(sum_n, 1e-9);
-        // n·s > 0 of eq. 2.12 and the friction cone, on the patch's mean normal (one noisy
-        // normal does not veto a grasp).
-        let observed = match normal {
-            None => Err(RejectReason::ContactNormal),
-            Some(n) => {
-                let cos = n.dot(&pad_axis);
-                if cos <= 0.0 {
-                    Err(RejectReason::ContactNormal)
-                } else if cos < cos_limit {
-                    Err(RejectReason::NotAntipodal)
-                } else {
-                    Ok((n, cos))
-                }
-            }
-        };
-        let contact = match observed {
-            Ok((normal, cos)) => Contact {
-                point,
-                normal,
-                cone_angle: cos.clamp(-1.0, 1.0).acos(),
-                points: count,
-                observed: true,
-            },
-            Err(reason) => {
-                let facing = normal.map_or(0.0, |n| n.dot(&pad_axis));
-                if !is_silhouette(view, &point, &pad_axis, facing) {
-                    return Err(reason);
-                }
-                // Held at the silhouette, with half the friction-cone margin assumed.
-                Contact {
-                    point,
-                    normal: UnitVector::new_normalize(pad_axis),
-                    cone_angle: 0.5 * config.friction.max(0.0).atan(),
-                    points: count,
-                    observed: false,
-                }
-            }
-        };
-        contacts[slot] = Some((contact, z_hi - z_lo));
-    }
-    let [Some((left, left_len)), Some((right, right_len))] = contacts else {
-        unreachable!("both pads were filled or the function returned");
     };
+    let contact = match observed {
+        Ok((normal, cos)) => Contact {
+            point,
+            normal,
+            cone_angle: cos.clamp(-1.0, 1.0).acos(),
+            points: count,
+            observed: true,
+        },
+        Err(reason) => {
+            let facing = normal.map_or(0.0, |n| n.dot(&pad_axis));
+            if !is_silhouette(view, &point, &pad_axis, facing) {
+                return Err(reason);
+            }
+            // Held at the silhouette, with half the friction-cone margin assumed.
+            Contact {
+                point,
+                normal: UnitVector::new_normalize(pad_axis),
+                cone_angle: 0.5 * config.friction.max(0.0).atan(),
+                points: count,
+                observed: false,
+            }
+        }
+    };
+    Ok((contact, z_hi - z_lo))
+}
 
+/// The stability term of [`check_near`] from the two pads' contacts, their patches' extents
+/// along the fingers, the contacts' midpoint along x and the opening `width`.
+fn stability(
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    [left, right]: [&Contact; 2],
+    [left_len, right_len]: [Real; 2],
+    mid: Real,
+    width: Real,
+) -> Real {
     let w = config.weights;
     let cone = config.friction.max(1e-9).atan();
     let margin = 1.0 - left.cone_angle.max(right.cone_angle) / cone;
     let half_len = 0.5 * gripper.finger_length;
     let support = (left_len.min(right_len) / half_len).min(1.0);
-    let mid = 0.5 * (x_min + x_max);
     let centering = 1.0 - (mid.abs() / (0.5 * width).max(1e-9)).min(1.0);
-    let quality = (w.friction_margin * margin + w.support * support + w.centering * centering)
-        .clamp(0.0, 1.0);
-    Ok(Accepted {
-        grasp: *grasp,
-        quality,
-        score: (grasp.score.clamp(0.0, 1.0) * quality).clamp(0.0, 1.0),
-        contacts: [left, right],
-    })
+    (w.friction_margin * margin + w.support * support + w.centering * centering).clamp(0.0, 1.0)
 }
 
 /// A 3 × 3 × 2 grid over the palm box (corners, edge midpoints, face centers): dense enough that

@@ -65,14 +65,12 @@ pub fn locate_task(
 ) -> Result<(TaskReport, Option<TaskGeometry>)> {
     let mut report = TaskReport {
         kind: task.kind,
-        frame: None,
-        source: None,
+        frame: task.frame,
+        source: task.frame.map(|_| FrameSource::Request),
         registration: None,
         unresolved: None,
     };
     if let Some(frame) = task.frame {
-        report.frame = Some(frame);
-        report.source = Some(FrameSource::Request);
         let geometry = TaskGeometry {
             descriptor: task.descriptor.clone(),
             frame,
@@ -92,6 +90,61 @@ pub fn locate_task(
         ));
         return Ok((report, None));
     };
+    let Some((cloud, registration)) =
+        register_model(&model, scene, table, viewpoint, rng, timings)?
+    else {
+        report.unresolved = Some("no scene points are left to register the model in".into());
+        return Ok((report, None));
+    };
+    let fitness = registration.fitness;
+    let pose = registration.pose;
+    if fitness < MIN_REGISTRATION_FITNESS {
+        report.unresolved = Some(format!(
+            "registration of `{model_id}` reached fitness {fitness:.3}, below the \
+             {MIN_REGISTRATION_FITNESS:.3} needed to trust its task frame; no grasp is returned \
+             for the task"
+        ));
+        report.registration = Some(registration);
+        return Ok((report, None));
+    }
+    let refined = timings.measure("registration_part", || {
+        refine_functional_group(&model, object, &cloud, &pose, viewpoint)
+    })?;
+    report.registration = Some(ObjectRegistration {
+        part_pose: refined.map(|(p, _)| p),
+        part_fitness: refined.map(|(_, f)| f),
+        ..registration
+    });
+    let Some((part_pose, _)) = refined.filter(|(_, f)| *f >= MIN_PART_FITNESS) else {
+        report.unresolved = Some(format!(
+            "the functional part of `{model_id}` was not found near the registered object \
+             (refined fitness {:.3}, {MIN_PART_FITNESS:.3} needed); no grasp is returned for \
+             the task",
+            refined.map_or(0.0, |(_, f)| f)
+        ));
+        return Ok((report, None));
+    };
+    let frame = model_frame.transformed(&part_pose);
+    report.frame = Some(frame);
+    report.source = Some(FrameSource::Registration);
+    let geometry = TaskGeometry {
+        descriptor: task.descriptor.clone(),
+        frame,
+        parts: Some(PartGeometry::new(object, &part_pose)),
+    };
+    Ok((report, Some(geometry)))
+}
+
+/// Registers `model` in the scene: the registration's scene preparation on the plan's object
+/// cloud, then PPF + ICP. `None` when no scene point is left to register in.
+fn register_model(
+    model: &RegistrationModel,
+    scene: &PointCloud,
+    table: Option<Plane>,
+    viewpoint: Point,
+    rng: &mut SplitMix64,
+    timings: &mut Timings,
+) -> Result<Option<(PointCloud, ObjectRegistration)>> {
     // The object cloud is already voxelized, above the table and with normals; the preparation
     // adds what registration needs beyond that (the depth-scaled table margin and the speckle
     // components, `registration::scene`); re-voxelizing on the same 3 mm grid changes little.
@@ -104,8 +157,7 @@ pub fn locate_task(
         prepare_scene(scene, &prep, &mut rng.fork())
     })?;
     let Some(cloud) = prepared.cloud else {
-        report.unresolved = Some("no scene points are left to register the model in".into());
-        return Ok((report, None));
+        return Ok(None);
     };
     let mut config = RegistrationConfig {
         viewpoint: Some(viewpoint),
@@ -130,7 +182,7 @@ pub fn locate_task(
     for (stage, ms) in stages.iter() {
         timings.record(stage, ms);
     }
-    let mut registration = ObjectRegistration {
+    let registration = ObjectRegistration {
         model_id: model.id.clone(),
         pose,
         fitness,
@@ -140,42 +192,7 @@ pub fn locate_task(
         part_pose: None,
         part_fitness: None,
     };
-    if fitness < MIN_REGISTRATION_FITNESS {
-        report.unresolved = Some(format!(
-            "registration of `{model_id}` reached fitness {fitness:.3}, below the \
-             {MIN_REGISTRATION_FITNESS:.3} needed to trust its task frame; no grasp is returned \
-             for the task"
-        ));
-        report.registration = Some(registration);
-        return Ok((report, None));
-    }
-    let refined = timings.measure("registration_part", || {
-        refine_functional_group(&model, object, &cloud, &pose, viewpoint)
-    })?;
-    registration.part_pose = refined.map(|(p, _)| p);
-    registration.part_fitness = refined.map(|(_, f)| f);
-    report.registration = Some(registration);
-    let part_pose = match refined {
-        Some((p, f)) if f >= MIN_PART_FITNESS => p,
-        other => {
-            report.unresolved = Some(format!(
-                "the functional part of `{model_id}` was not found near the registered object \
-                 (refined fitness {:.3}, {MIN_PART_FITNESS:.3} needed); no grasp is returned \
-                 for the task",
-                other.map_or(0.0, |(_, f)| f)
-            ));
-            return Ok((report, None));
-        }
-    };
-    let frame = model_frame.transformed(&part_pose);
-    report.frame = Some(frame);
-    report.source = Some(FrameSource::Registration);
-    let geometry = TaskGeometry {
-        descriptor: task.descriptor.clone(),
-        frame,
-        parts: Some(PartGeometry::new(object, &part_pose)),
-    };
-    Ok((report, Some(geometry)))
+    Ok(Some((cloud, registration)))
 }
 
 /// Indices of the functional group of `object`: its functional parts and the parts joined to

@@ -1,0 +1,398 @@
+//! The stages of [`Pipeline::plan_with`], one function each, in the order they run: preprocess,
+//! locate the task, focus the samples, candidates (network or geometric), scene filter
+//! (eq. 2.12), task filter (eq. 2.13), rank with the robot check, respond. Each takes the
+//! [`PlanContext`] the plan carries from stage to stage.
+
+use std::time::Instant;
+
+use super::{Pipeline, PlanSwitches};
+use crate::constraints::scene::{self, Accepted, Contact, SceneConfig};
+use crate::constraints::visibility::{self, VisibilityMap};
+use crate::error::Result;
+use crate::geometry::Plane;
+use crate::grasp::Grasp;
+use crate::math::UnitVector;
+use crate::network::decode::APPROACH_SPINS;
+use crate::network::{self, NetworkInput, NetworkModel};
+use crate::pipeline::preprocess::{PreprocessInput, Preprocessed, preprocess};
+use crate::pipeline::{
+    CloudStats, FrameSource, ModelInfo, PlanRequest, PlanResponse, PlanTask, PlannedGrasp,
+    RobotPlan, TaskGeometry, TaskReport, focus_samples, locate_task, plan_grasp, task_axes,
+};
+use crate::planner::{
+    ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
+};
+use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
+use crate::report::{RejectReason, RejectedLog, Rejections, Timings};
+use crate::rng::SplitMix64;
+use crate::view::{ObjectCloud, SceneView};
+
+/// What a plan carries from stage to stage: its inputs, the one random stream seeded by the
+/// request (each stage draws from it in the order the stages run, so a seed gives one answer),
+/// the stage timings, the rejection counts and the log of rejected candidates.
+pub(super) struct PlanContext<'a> {
+    pub request: &'a PlanRequest,
+    pub switches: &'a PlanSwitches,
+    pub rng: SplitMix64,
+    pub timings: Timings,
+    pub rejected: Rejections,
+    pub log: RejectedLog,
+}
+
+/// A ranked grasp with its robot plan (`None` where the robot check is off).
+type Ranked = (Accepted, Option<RobotPlan>);
+
+impl<'a> PlanContext<'a> {
+    pub fn new(request: &'a PlanRequest, switches: &'a PlanSwitches) -> Self {
+        Self {
+            request,
+            switches,
+            rng: SplitMix64::new(request.seed),
+            timings: Timings::default(),
+            rejected: Rejections::default(),
+            log: RejectedLog::new(request.return_rejected),
+        }
+    }
+
+    /// The last stage: the ranked grasps with their derived quantities, and what the context
+    /// gathered. `geometry` is the task's, when one was placed; `generated` counts the candidates
+    /// before filtering.
+    pub fn respond(
+        self,
+        mut response: PlanResponse,
+        ranked: Vec<Ranked>,
+        geometry: Option<&TaskGeometry>,
+        generated: usize,
+    ) -> PlanResponse {
+        let request = self.request;
+        let contacts_known = self.switches.scene_constraints;
+        response.grasps = ranked
+            .into_iter()
+            .map(|(a, robot)| {
+                let contacts = contacts_known.then(|| a.contacts.map(|c| c.point));
+                let grasp = Grasp {
+                    score: a.score,
+                    ..a.grasp
+                };
+                PlannedGrasp {
+                    base_point: grasp.base_point(&request.gripper),
+                    task: geometry.map(|g| g.assess(&a.grasp, contacts)),
+                    grasp,
+                    robot,
+                }
+            })
+            .collect();
+        response.rejected = self.rejected;
+        response.candidates = generated;
+        response.timings = self.timings;
+        response.rejected_grasps = self.log.into_grasps();
+        response
+    }
+}
+
+/// A response without grasps yet: what preprocessing found and which planner answers.
+pub(super) fn empty_response(
+    cloud: CloudStats,
+    table: Option<Plane>,
+    model: ModelInfo,
+) -> PlanResponse {
+    PlanResponse {
+        grasps: Vec::new(),
+        rejected: Rejections::default(),
+        candidates: 0,
+        cloud,
+        table,
+        timings: Timings::default(),
+        model,
+        task: None,
+        rejected_grasps: Vec::new(),
+    }
+}
+
+/// The task report of a scene with nothing on the table: the request's frame if it gave one,
+/// otherwise no frame (there is nothing to register the model in).
+pub(super) fn nothing_to_register(task: &PlanTask) -> TaskReport {
+    TaskReport {
+        kind: task.kind,
+        frame: task.frame,
+        source: task.frame.map(|_| FrameSource::Request),
+        registration: None,
+        unresolved: task
+            .frame
+            .is_none()
+            .then(|| "nothing stands on the table to register the model in".into()),
+    }
+}
+
+impl Pipeline {
+    /// Decode, then [`preprocess`]: sanitize, crop, voxel, table, normals, FPS sample.
+    pub(super) fn preprocess_stage(&self, ctx: &mut PlanContext<'_>) -> Result<Preprocessed> {
+        let request = ctx.request;
+        let raw = ctx
+            .timings
+            .measure("decode", || request.cloud.decode(&self.limits.decode))?;
+        let input = PreprocessInput {
+            viewpoint: request.viewpoint,
+            workspace: request.workspace.as_ref(),
+            table: request.table,
+            num_points: request.num_points,
+        };
+        preprocess(
+            raw,
+            &self.preprocess,
+            &input,
+            &mut ctx.rng,
+            &mut ctx.timings,
+        )
+    }
+
+    /// Places the task frame: the request's, or the registered model's ([`locate_task`]).
+    pub(super) fn locate_stage(
+        &self,
+        ctx: &mut PlanContext<'_>,
+        task: &PlanTask,
+        objects: &ObjectCloud,
+        table: Option<Plane>,
+    ) -> Result<(TaskReport, Option<TaskGeometry>)> {
+        locate_task(
+            task,
+            &self.models,
+            &objects.cloud,
+            table,
+            ctx.request.viewpoint,
+            &mut ctx.rng,
+            &mut ctx.timings,
+        )
+    }
+
+    /// The network's candidates: inference on the indexed samples, decoded contacts and hand
+    /// orientations, each seated on the cloud by GPD's finger placement ([`place_hand`]: why).
+    pub(super) fn network_candidates(
+        &self,
+        ctx: &mut PlanContext<'_>,
+        net: &NetworkModel,
+        view: &SceneView<'_>,
+        objects: &ObjectCloud,
+        focused: &Option<Vec<usize>>,
+    ) -> Result<Vec<Grasp>> {
+        let request = ctx.request;
+        let input = ctx.timings.measure("network_indexing", || {
+            NetworkInput::from_samples(
+                objects,
+                focused.as_deref().unwrap_or(&objects.samples),
+                request.num_points,
+                &self.indexing,
+            )
+        })?;
+        let output = ctx.timings.measure("inference", || net.run(&input))?;
+        let geometric = self.geometric_config(request);
+        let rejected = &mut ctx.rejected;
+        Ok(ctx.timings.measure("candidates", || {
+            let decoded = network::decode::decode(&input, &output, &request.gripper, &self.decode);
+            let mut out = Vec::with_capacity(decoded.len() * APPROACH_SPINS.len());
+            for c in &decoded {
+                let around =
+                    ContactNeighborhood::gather(view, &request.gripper, &geometric, c.contact);
+                for spin in APPROACH_SPINS {
+                    match place_hand(&around, &request.gripper, &geometric, &c.spun(spin)) {
+                        Ok(g) => out.push(g),
+                        Err(reason) => rejected.add(reason),
+                    }
+                }
+            }
+            out
+        }))
+    }
+
+    /// The geometric planner's candidates; a functional plan adds the hands whose closing axis
+    /// the task needs, on the focused contacts (or on the scene's when the frame came without
+    /// parts).
+    pub(super) fn geometric_candidates(
+        &self,
+        ctx: &mut PlanContext<'_>,
+        view: &SceneView<'_>,
+        geometry: Option<&TaskGeometry>,
+        focused: &Option<Vec<usize>>,
+    ) -> Vec<Grasp> {
+        let request = ctx.request;
+        let task_constraints = ctx.switches.task_constraints;
+        let geometric = self.geometric_config(request);
+        let (rng, rejected) = (&mut ctx.rng, &mut ctx.rejected);
+        ctx.timings.measure("candidates", || {
+            let mut out = generate_candidates(view, &request.gripper, &geometric, rng, rejected);
+            if let (Some(g), true) = (geometry, task_constraints) {
+                let contacts = focused.as_deref().unwrap_or(view.samples());
+                let axes = task_axes(g, contacts, view.normals());
+                out.extend(generate_with_axes(
+                    view,
+                    &request.gripper,
+                    &geometric,
+                    &axes,
+                    rng,
+                    rejected,
+                ));
+            }
+            out
+        })
+    }
+
+    fn geometric_config(&self, request: &PlanRequest) -> GeometricConfig {
+        GeometricConfig {
+            clearance: request.clearance,
+            ..self.geometric.clone()
+        }
+    }
+}
+
+/// For a functional task with a registered part (and the task constraints and focus sampling
+/// on), the samples around the functional part ([`focus_samples`]); `None`: the scene's FPS.
+pub(super) fn focus(
+    ctx: &mut PlanContext<'_>,
+    geometry: Option<&TaskGeometry>,
+    objects: &ObjectCloud,
+) -> Result<Option<Vec<usize>>> {
+    let switches = ctx.switches;
+    match geometry {
+        Some(g) if switches.task_constraints && switches.focus_sampling => {
+            let n = ctx.request.num_points;
+            let rng = &mut ctx.rng;
+            ctx.timings.measure("task_focus", || {
+                focus_samples(g, objects.cloud.points(), n, rng)
+            })
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The free space seen from the viewpoint (the hidden-space check of the scene filter).
+pub(super) fn visibility(
+    ctx: &mut PlanContext<'_>,
+    objects: &ObjectCloud,
+) -> Option<VisibilityMap> {
+    let viewpoint = ctx.request.viewpoint;
+    ctx.timings.measure("visibility", || {
+        VisibilityMap::new(objects.cloud.points(), &viewpoint, visibility::DEFAULT_CELL)
+    })
+}
+
+/// Eq. 2.12 on every candidate; with the scene constraints off every candidate goes on
+/// unchecked, with its own score.
+pub(super) fn scene_filter(
+    ctx: &mut PlanContext<'_>,
+    view: &SceneView<'_>,
+    candidates: &[Grasp],
+) -> Vec<Accepted> {
+    if !ctx.switches.scene_constraints {
+        return candidates.iter().map(unchecked).collect();
+    }
+    let request = ctx.request;
+    let config = SceneConfig {
+        clearance: request.clearance,
+        ..SceneConfig::default()
+    };
+    let (rejected, log) = (&mut ctx.rejected, &mut ctx.log);
+    ctx.timings.measure("scene_filter", || {
+        let verdicts = scene::verdicts(view, &request.gripper, &config, candidates);
+        let mut accepted = Vec::new();
+        for (grasp, verdict) in candidates.iter().zip(verdicts) {
+            match verdict {
+                Ok(a) => accepted.push(a),
+                Err(reason) => {
+                    rejected.add(reason);
+                    log.push(grasp, reason);
+                }
+            }
+        }
+        accepted
+    })
+}
+
+/// The contacts of a candidate the scene filter did not check: none computed (`points: 0`),
+/// placed at the TCP origin.
+fn unchecked(grasp: &Grasp) -> Accepted {
+    let contact = Contact {
+        point: grasp.position(),
+        normal: UnitVector::new_normalize(grasp.closing()),
+        cone_angle: 0.0,
+        points: 0,
+        observed: false,
+    };
+    Accepted {
+        grasp: *grasp,
+        quality: 1.0,
+        score: grasp.score.clamp(0.0, 1.0),
+        contacts: [contact; 2],
+    }
+}
+
+/// Eq. 2.13 on the scene filter's survivors, when a task frame was placed and the task
+/// constraints are on.
+pub(super) fn task_filter(
+    ctx: &mut PlanContext<'_>,
+    geometry: Option<&TaskGeometry>,
+    accepted: Vec<Accepted>,
+) -> Vec<Accepted> {
+    match (geometry, ctx.switches.task_constraints) {
+        (Some(g), true) => {
+            let contacts_known = ctx.switches.scene_constraints;
+            let (rejected, log) = (&mut ctx.rejected, &mut ctx.log);
+            ctx.timings.measure("task_filter", || {
+                crate::pipeline::task_filter(g, accepted, contacts_known, rejected, log)
+            })
+        }
+        _ => accepted,
+    }
+}
+
+/// Ranking, non-maximum suppression and the top k, with the robot check run lazily in rank
+/// order inside it (see [`rank_with`]): its time is reported under its own stage and taken out
+/// of the ranking's. Energy breaks near-ties when the request prefers low energy.
+pub(super) fn rank(ctx: &mut PlanContext<'_>, accepted: Vec<Accepted>) -> Result<Vec<Ranked>> {
+    let request = ctx.request;
+    let robot_on = ctx.switches.robot;
+    let arm = request.robot.model();
+    let mut robot_ms = 0.0;
+    let mut robot_error = None;
+    let ranking_start = Instant::now();
+    let config = RankingConfig {
+        max_grasps: request.max_grasps,
+        ..RankingConfig::default()
+    };
+    let mut ranked = rank_with(
+        accepted,
+        &config,
+        &mut ctx.rejected,
+        RejectReason::Unreachable,
+        |a| {
+            if !robot_on {
+                return Some(None);
+            }
+            let start = Instant::now();
+            let plan = plan_grasp(&request.robot, &arm, &a.grasp.pose);
+            robot_ms += start.elapsed().as_secs_f64() * 1e3;
+            match plan {
+                Ok(plan) => plan.map(Some),
+                Err(e) => {
+                    robot_error.get_or_insert(e);
+                    None
+                }
+            }
+        },
+    );
+    let total_ms = ranking_start.elapsed().as_secs_f64() * 1e3;
+    ctx.timings
+        .record("ranking", (total_ms - robot_ms).max(0.0));
+    ctx.timings.record("robot", robot_ms);
+    if let Some(e) = robot_error {
+        return Err(e);
+    }
+    if request.prefer_low_energy {
+        prefer_low_energy(
+            &mut ranked,
+            ENERGY_TIE_TOLERANCE,
+            |(a, _)| a.score,
+            |(_, robot)| robot.as_ref().map_or(0.0, |r| r.energy_j),
+        );
+    }
+    Ok(ranked)
+}
