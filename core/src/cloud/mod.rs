@@ -8,6 +8,8 @@ pub mod io;
 pub mod normals;
 pub mod plane;
 mod point_cloud;
+pub mod prepare;
 pub mod voxel;
 
 pub use point_cloud::{PointCloud, RawCloud, Sanitized};
+pub use prepare::{PrepareOptions, PreparedCloud, PreparedObjects, prepare};

@@ -4,8 +4,8 @@
 //! metrics of [`metrics::compute`]. Both transports call this and nothing else.
 
 use crate::cloud::PointCloud;
-use crate::cloud::normals::estimate_normals;
 use crate::cloud::plane::RansacConfig;
+use crate::cloud::prepare::with_normals;
 use crate::error::{Error, Result};
 use crate::eval::closing::Evaluator;
 use crate::eval::closing_cloud::CloudEvaluator;
@@ -114,8 +114,7 @@ pub fn evaluate(
                 points = timings.measure("normals", || -> Result<PointCloud> {
                     // The camera is at the origin of the cloud's frame (SPEC camera frame).
                     let k = PreprocessConfig::default().normal_neighbors;
-                    let normals = estimate_normals(points.points(), k, &Point::origin())?;
-                    points.with_normals(normals)
+                    Ok(with_normals(points, k, &Point::origin())?.cloud)
                 })?;
             }
             // The same table margin as /plan's split (the RANSAC inlier distance).

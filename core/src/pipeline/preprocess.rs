@@ -4,9 +4,9 @@
 //! this one function, so the clouds the network is trained on and the clouds it is served are
 //! made by the same code (models/NETWORK_CONTRACT.md).
 
-use crate::cloud::index::PointIndex;
-use crate::cloud::plane::{RansacConfig, fit_table_plane, split_by_plane};
-use crate::cloud::{PointCloud, RawCloud, crop, fps, normals, voxel};
+use crate::cloud::plane::RansacConfig;
+use crate::cloud::prepare::{PrepareOptions, PreparedObjects, TableSource, prepare};
+use crate::cloud::{PointCloud, RawCloud, crop, fps};
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Plane};
 use crate::math::{Point, Real};
@@ -111,50 +111,30 @@ pub fn preprocess(
 
     // Voxelizing before RANSAC (the SPEC lists the table first) gives the same plane on a
     // tenth of the points: the table is what dominates a raw view.
-    let dense = timings.measure("voxel", || {
-        voxel::voxel_downsample(&cropped, config.voxel_size)
-    })?;
+    let options = PrepareOptions {
+        voxel_size: config.voxel_size,
+        table: input
+            .table
+            .map_or(TableSource::Estimate, TableSource::Given),
+        ransac: config.ransac,
+        table_margin: config.table_margin,
+        margin_reference_distance: None,
+        speckle: None,
+        normal_neighbors: config.normal_neighbors,
+        viewpoint,
+    };
+    let prepared = prepare(&cropped, &options, rng, timings)?;
     drop(cropped);
-
-    let (table, objects) = timings.measure("table", || -> Result<_> {
-        let table = match input.table {
-            Some(plane) => Some(plane.facing(&viewpoint)),
-            None => fit_table_plane(dense.points(), &config.ransac, &viewpoint, &mut rng.fork())?
-                .map(|fit| fit.plane),
-        };
-        let objects = match &table {
-            Some(plane) => {
-                let split = split_by_plane(&dense, plane, config.table_margin)?;
-                stats.table_inliers = split.on_plane;
-                split.above
-            }
-            None => Some(dense.clone()),
-        };
-        Ok((table, objects))
-    })?;
-    stats.after_voxel = dense.len();
-    drop(dense);
-
-    let Some(objects) = objects else {
+    stats.table_inliers = prepared.on_table;
+    stats.after_voxel = prepared.after_voxel;
+    let table = prepared.table;
+    let Some(PreparedObjects { cloud, index }) = prepared.objects else {
         return Ok(Preprocessed {
             table,
             objects: None,
             stats,
         });
     };
-
-    let (cloud, index) = timings.measure("normals", || -> Result<_> {
-        let index = PointIndex::new(objects.points())
-            .ok_or_else(|| Error::Internal("empty object cloud after the table split".into()))?;
-        let normals = normals::estimate_normals_with_index(
-            &index,
-            objects.points(),
-            objects.points(),
-            config.normal_neighbors,
-            &viewpoint,
-        )?;
-        Ok((objects.with_normals(normals)?, index))
-    })?;
 
     let samples = timings.measure("sample", || {
         let first = rng.below(cloud.len());

@@ -145,9 +145,11 @@ fn register_model(
     rng: &mut SplitMix64,
     timings: &mut Timings,
 ) -> Result<Option<(PointCloud, ObjectRegistration)>> {
-    // The object cloud is already voxelized, above the table and with normals; the preparation
-    // adds what registration needs beyond that (the depth-scaled table margin and the speckle
-    // components, `registration::scene`); re-voxelizing on the same 3 mm grid changes little.
+    // `scene` is the plan's prepared cloud (voxelized, above the table, with normals). It runs
+    // through the chain again with registration's options, which are not the plan's: the
+    // depth-scaled table margin and the speckle filter drop points the plan keeps, and the
+    // normals are then re-estimated over the neighborhoods that remain. Re-voxelizing on the
+    // same 3 mm grid keeps each centroid in its own cell.
     let prep = ScenePrepConfig {
         table: table.map_or(TableSource::None, TableSource::Given),
         viewpoint,

@@ -1,27 +1,18 @@
 //! The scene side of registration: a raw camera view made ready for PPF + ICP, the same way for
-//! `/register`, for `/plan` with an object model and for the benchmark. Voxel grid, table plane
-//! (estimated by RANSAC, given, or none), table split, removal of the small components the split
-//! leaves behind (see [`crate::cloud::components`]), kNN-PCA normals oriented to the camera.
+//! `/register`, for `/plan` with an object model and for the benchmark: the preparation chain of
+//! [`crate::cloud::prepare`] with a depth-scaled table margin and the removal of the small
+//! components the split leaves behind (see [`crate::cloud::components`]).
 
-use crate::cloud::components::drop_small_components;
-use crate::cloud::index::PointIndex;
-use crate::cloud::plane::{RansacConfig, fit_table_plane, split_by_plane};
-use crate::cloud::{PointCloud, normals, voxel};
+pub use crate::cloud::prepare::TableSource;
+
+use crate::cloud::PointCloud;
+use crate::cloud::plane::RansacConfig;
+use crate::cloud::prepare::{PrepareOptions, SpeckleFilter, prepare};
 use crate::error::{Error, Result};
 use crate::geometry::Plane;
 use crate::math::{Point, Real};
 use crate::report::Timings;
 use crate::rng::SplitMix64;
-
-/// Where the table plane comes from.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum TableSource {
-    /// RANSAC on the voxelized view; a view without a dominant plane is used whole.
-    Estimate,
-    Given(Plane),
-    /// The cloud holds the object only (already segmented).
-    None,
-}
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScenePrepConfig {
@@ -85,6 +76,25 @@ pub struct PreparedScene {
     pub timings: Timings,
 }
 
+impl ScenePrepConfig {
+    /// These settings as options of the one preparation chain.
+    pub fn options(&self) -> PrepareOptions {
+        PrepareOptions {
+            voxel_size: self.voxel_size,
+            table: self.table,
+            ransac: self.ransac,
+            table_margin: self.table_margin,
+            margin_reference_distance: self.margin_reference_distance,
+            speckle: Some(SpeckleFilter {
+                radius: self.component_radius,
+                min_points: self.min_component_points,
+            }),
+            normal_neighbors: self.normal_neighbors,
+            viewpoint: self.viewpoint,
+        }
+    }
+}
+
 /// Prepares `cloud` (camera frame, no normals needed) for registration.
 pub fn prepare_scene(
     cloud: &PointCloud,
@@ -98,68 +108,15 @@ pub fn prepare_scene(
         ));
     }
     let mut timings = Timings::default();
-    let dense = timings.measure("voxel", || {
-        voxel::voxel_downsample(cloud, config.voxel_size)
-    })?;
-    let after_voxel = dense.len();
-    let viewpoint = config.viewpoint;
-    let (table, above, table_points) = timings.measure("table", || -> Result<_> {
-        let table = match config.table {
-            TableSource::Estimate => {
-                fit_table_plane(dense.points(), &config.ransac, &viewpoint, &mut rng.fork())?
-                    .map(|fit| fit.plane)
-            }
-            TableSource::Given(plane) => Some(plane.facing(&viewpoint)),
-            TableSource::None => None,
-        };
-        Ok(match &table {
-            Some(plane) => {
-                let split = split_by_plane(&dense, plane, config.table_margin)?;
-                let above = match (split.above, config.margin_reference_distance) {
-                    (Some(above), Some(reference)) => above.filter(|p| {
-                        let scale = ((p - viewpoint).norm() / reference).max(1.0).powi(2);
-                        plane.signed_distance(p) > config.table_margin * scale
-                    }),
-                    (above, _) => above,
-                };
-                let kept = above.as_ref().map_or(0, PointCloud::len);
-                (table, above, dense.len() - kept)
-            }
-            None => (None, Some(dense.clone()), 0),
-        })
-    })?;
-    let mut prepared = PreparedScene {
-        cloud: None,
-        table,
-        after_voxel,
-        table_points,
-        speckle_points: 0,
+    let prepared = prepare(cloud, &config.options(), rng, &mut timings)?;
+    Ok(PreparedScene {
+        cloud: prepared.objects.map(|o| o.cloud),
+        table: prepared.table,
+        after_voxel: prepared.after_voxel,
+        table_points: prepared.table_points,
+        speckle_points: prepared.speckle_points,
         timings,
-    };
-    let Some(above) = above else {
-        return Ok(prepared);
-    };
-    let filtered = prepared.timings.measure("components", || {
-        drop_small_components(&above, config.component_radius, config.min_component_points)
-    })?;
-    prepared.speckle_points = filtered.dropped_points;
-    let Some(kept) = filtered.kept else {
-        return Ok(prepared);
-    };
-    let with_normals = prepared.timings.measure("normals", || -> Result<_> {
-        let index = PointIndex::new(kept.points())
-            .ok_or_else(|| Error::Internal("a PointCloud is never empty".into()))?;
-        let n = normals::estimate_normals_with_index(
-            &index,
-            kept.points(),
-            kept.points(),
-            config.normal_neighbors,
-            &viewpoint,
-        )?;
-        kept.with_normals(n)
-    })?;
-    prepared.cloud = Some(with_normals);
-    Ok(prepared)
+    })
 }
 
 #[cfg(test)]
