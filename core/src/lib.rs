@@ -20,8 +20,10 @@ pub mod pipeline;
 pub mod planner;
 pub mod ranking;
 pub mod registration;
+pub mod report;
 pub mod rng;
 pub mod robot;
 pub mod scene;
+pub mod view;
 
 pub use error::{Error, ErrorKind, Result};

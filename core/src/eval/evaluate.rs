@@ -4,8 +4,8 @@
 //! metrics of [`metrics::compute`]. Both transports call this and nothing else.
 
 use crate::cloud::PointCloud;
-use crate::cloud::normals::estimate_normals;
 use crate::cloud::plane::RansacConfig;
+use crate::cloud::prepare::with_normals;
 use crate::error::{Error, Result};
 use crate::eval::closing::Evaluator;
 use crate::eval::closing_cloud::CloudEvaluator;
@@ -17,7 +17,8 @@ use crate::eval::request::{
 use crate::eval::verdict::Verdict;
 use crate::geometry::Plane;
 use crate::math::{Point, Pose, Real, Rotation, Vector};
-use crate::pipeline::{PreprocessConfig, Timings};
+use crate::pipeline::PreprocessConfig;
+use crate::report::Timings;
 use crate::scene::{Label, ObjectLibrary, SceneObject, TABLE_LABEL, Table};
 
 /// Half size (m) of the slab that stands for an infinite table plane, around the objects'
@@ -113,8 +114,7 @@ pub fn evaluate(
                 points = timings.measure("normals", || -> Result<PointCloud> {
                     // The camera is at the origin of the cloud's frame (SPEC camera frame).
                     let k = PreprocessConfig::default().normal_neighbors;
-                    let normals = estimate_normals(points.points(), k, &Point::origin())?;
-                    points.with_normals(normals)
+                    Ok(with_normals(points, k, &Point::origin())?.cloud)
                 })?;
             }
             // The same table margin as /plan's split (the RANSAC inlier distance).
