@@ -26,7 +26,7 @@ pub async fn run(args: &BenchArgs) -> Result<String> {
         server_ms.push(response.timings_ms.sum());
         grasps = response.grasps.len();
     }
-    let transport = if args.plan.grpc {
+    let transport = if args.plan.server.grpc {
         "gRPC Plan"
     } else {
         "REST /plan"

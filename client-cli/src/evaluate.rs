@@ -9,9 +9,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
-use grasp_proto::pb;
-use grasp_server::rest::dto::Plane;
-use grasp_server::rest::dto_eval::{EvalScene, EvaluateRequest, EvaluateResponse, GraspInput};
+use grasp_api::pb;
+use grasp_api::rest::{EvalScene, EvaluateRequest, EvaluateResponse, GraspInput, Plane};
 use serde_json::{Value, json};
 
 use crate::EvaluateArgs;
@@ -110,8 +109,8 @@ pub async fn run(args: &EvaluateArgs) -> Result<EvaluateResponse> {
         gripper: None,
         friction_threshold: args.friction_threshold,
     };
-    if args.grpc {
-        let url = args.server.as_deref().unwrap_or("http://127.0.0.1:50051");
+    let url = args.server.url();
+    if args.server.grpc {
         let message =
             pb::EvaluateRequest::try_from(request).map_err(|e| anyhow!("invalid request: {e}"))?;
         let mut client = pb::grasp_planner_client::GraspPlannerClient::connect(url.to_owned())
@@ -128,7 +127,6 @@ pub async fn run(args: &EvaluateArgs) -> Result<EvaluateResponse> {
         })?;
         EvaluateResponse::try_from(response.into_inner()).map_err(|e| anyhow!("{e}"))
     } else {
-        let url = args.server.as_deref().unwrap_or("http://127.0.0.1:8080");
         rest_post(url, "/evaluate", &request).await
     }
 }

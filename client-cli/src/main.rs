@@ -55,15 +55,33 @@ pub struct EvaluateArgs {
     /// Success needs force closure at this μ (default 0.8).
     #[arg(long)]
     pub friction_threshold: Option<f64>,
+    #[command(flatten)]
+    pub server: ServerArgs,
+}
+
+/// Where graspd is, which transport to use, how to print its answer.
+#[derive(Debug, clap::Args)]
+pub struct ServerArgs {
     /// Server URL (default http://127.0.0.1:8080, or http://127.0.0.1:50051 with --grpc).
-    #[arg(long)]
-    pub server: Option<String>,
+    #[arg(long = "server")]
+    pub url: Option<String>,
     /// Use gRPC instead of REST.
     #[arg(long)]
     pub grpc: bool,
     /// Print the response as JSON (the REST shape, whichever transport).
     #[arg(long)]
     pub json: bool,
+}
+
+impl ServerArgs {
+    /// The given URL, or the local default of the chosen transport.
+    pub fn url(&self) -> &str {
+        self.url.as_deref().unwrap_or(if self.grpc {
+            "http://127.0.0.1:50051"
+        } else {
+            "http://127.0.0.1:8080"
+        })
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -106,15 +124,8 @@ pub struct PlanArgs {
     pub num_points: Option<u32>,
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Server URL (default http://127.0.0.1:8080, or http://127.0.0.1:50051 with --grpc).
-    #[arg(long)]
-    pub server: Option<String>,
-    /// Use gRPC instead of REST.
-    #[arg(long)]
-    pub grpc: bool,
-    /// Print the response as JSON (the REST shape, whichever transport).
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub server: ServerArgs,
 }
 
 #[tokio::main(flavor = "current_thread")]
@@ -125,10 +136,10 @@ async fn main() -> ExitCode {
         Command::Bench(BenchCommand::Quality(args)) => quality::run(&args).await,
         Command::Evaluate(args) => evaluate::run(&args)
             .await
-            .and_then(|r| render(args.json, &r, evaluate::report)),
+            .and_then(|r| render(args.server.json, &r, evaluate::report)),
         Command::Plan(args) => transport::plan(&args)
             .await
-            .and_then(|r| render(args.json, &r, output::table)),
+            .and_then(|r| render(args.server.json, &r, output::table)),
     };
     match output {
         Ok(text) => {

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use grasp_server::rest::dto;
+use grasp_api::rest as dto;
 
 fn v3(v: [f64; 3]) -> String {
     format!("({:+.3}, {:+.3}, {:+.3})", v[0], v[1], v[2])
@@ -96,7 +96,7 @@ fn write_table(out: &mut String, r: &dto::PlanResponse) -> std::fmt::Result {
 
 #[cfg(test)]
 mod tests {
-    use grasp_server::rest::ordered::OrderedMap;
+    use grasp_api::rest::OrderedMap;
 
     use super::*;
 

@@ -6,9 +6,8 @@ use std::path::Path;
 use anyhow::{Context, Result, anyhow, bail};
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
-use grasp_proto::pb;
-use grasp_server::rest::dto;
-use grasp_server::rest::ordered::OrderedMap;
+use grasp_api::pb;
+use grasp_api::rest as dto;
 
 use crate::PlanArgs;
 
@@ -54,11 +53,10 @@ pub fn read_cloud(path: &Path) -> Result<CloudFile> {
 
 pub async fn plan(args: &PlanArgs) -> Result<dto::PlanResponse> {
     let cloud = read_cloud(&args.cloud)?;
-    if args.grpc {
-        let url = args.server.as_deref().unwrap_or("http://127.0.0.1:50051");
+    let url = args.server.url();
+    if args.server.grpc {
         plan_grpc(url, args, cloud).await
     } else {
-        let url = args.server.as_deref().unwrap_or("http://127.0.0.1:8080");
         plan_rest(url, args, cloud).await
     }
 }
@@ -179,124 +177,6 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
             s.message()
         )
     })?;
-    dto_from_pb(response.into_inner())
-}
-
-fn array<const N: usize>(what: &str, v: Vec<f64>) -> Result<[f64; N]> {
-    let n = v.len();
-    v.try_into()
-        .map_err(|_| anyhow!("graspd sent {n} numbers for {what}, expected {N}"))
-}
-
-/// The gRPC response in the REST shape, so both transports print the same.
-pub fn dto_from_pb(r: pb::PlanResponse) -> Result<dto::PlanResponse> {
-    let pb::PlanResponse {
-        grasps,
-        rejected,
-        candidates,
-        cloud,
-        table,
-        timings_ms,
-        model,
-        task_frame,
-        object_pose,
-        registration,
-        no_task_frame_reason,
-        rejected_grasps,
-    } = r;
-    let task_fields = grasp_server::rest::dto_task::task_fields_from_pb(
-        task_frame,
-        object_pose,
-        registration,
-        no_task_frame_reason,
-    )?;
-    let grasps = grasps
-        .into_iter()
-        .map(|g| {
-            let pb::Grasp {
-                pose,
-                position,
-                orientation_wxyz,
-                width,
-                score,
-                base_point,
-                joints,
-                energy_j,
-                duration_s,
-                peak_torque_nm,
-                trajectory,
-                task,
-            } = g;
-            // proto3 has no null: an empty joint list means no robot check ran.
-            let robot = !joints.is_empty();
-            Ok(dto::Grasp {
-                pose: array("pose", pose)?,
-                position: array("position", position)?,
-                orientation_wxyz: array("orientation_wxyz", orientation_wxyz)?,
-                width,
-                score,
-                base_point: array("base_point", base_point)?,
-                joints: robot.then(|| array("joints", joints)).transpose()?,
-                energy_j: robot.then_some(energy_j),
-                duration_s: robot.then_some(duration_s),
-                peak_torque_nm: robot
-                    .then(|| array("peak_torque_nm", peak_torque_nm))
-                    .transpose()?,
-                trajectory: trajectory.map(dto::Trajectory::try_from).transpose()?,
-                task: task.map(grasp_server::rest::dto_task::grasp_task_from_pb),
-            })
-        })
-        .collect::<Result<_>>()?;
-    let mut rejected: Vec<(String, u64)> = rejected.into_iter().collect();
-    rejected.sort();
-    let pb::CloudStats {
-        input_points,
-        dropped_non_finite,
-        after_crop,
-        table_inliers,
-        after_voxel,
-        points_used,
-    } = cloud.unwrap_or_default();
-    let pb::ModelInfo {
-        name,
-        version,
-        params,
-        fallback,
-    } = model.unwrap_or_default();
-    Ok(dto::PlanResponse {
-        grasps,
-        rejected: OrderedMap(rejected),
-        candidates,
-        cloud: dto::CloudStats {
-            input_points,
-            dropped_non_finite,
-            after_crop,
-            table_inliers,
-            after_voxel,
-            points_used,
-        },
-        table: table
-            .map(|pb::Plane { normal, d }| {
-                Ok::<_, anyhow::Error>(dto::Plane {
-                    normal: array("table.normal", normal)?,
-                    d,
-                })
-            })
-            .transpose()?,
-        timings_ms: OrderedMap(timings_ms.into_iter().map(|t| (t.stage, t.ms)).collect()),
-        model: dto::Model {
-            name,
-            version,
-            params,
-            fallback,
-        },
-        task_frame: task_fields.task_frame,
-        object_pose: task_fields.object_pose,
-        registration: task_fields.registration,
-        no_task_frame_reason: task_fields.no_task_frame_reason,
-        rejected_grasps: rejected_grasps
-            .into_iter()
-            .map(grasp_server::rest::dto_task::rejected_from_pb)
-            .collect::<std::result::Result<Vec<_>, _>>()?,
-    })
+    dto::PlanResponse::try_from(response.into_inner())
+        .map_err(|e| anyhow!("graspd's gRPC response: {e}"))
 }

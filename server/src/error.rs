@@ -4,8 +4,7 @@
 use axum::Json;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
-
-use crate::rest::dto::{ErrorBody, ErrorDetail};
+use grasp_api::rest::{ErrorBody, ErrorDetail};
 
 /// Closed set of failure classes; each maps to exactly one HTTP and one gRPC status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -58,7 +58,7 @@ pub async fn serve(
     let (health, health_service) = tonic_health::server::health_reporter();
     set_health(&health, ServingStatus::NotServing).await;
     let reflection = tonic_reflection::server::Builder::configure()
-        .register_encoded_file_descriptor_set(grasp_proto::FILE_DESCRIPTOR_SET)
+        .register_encoded_file_descriptor_set(grasp_api::FILE_DESCRIPTOR_SET)
         .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
         .build_v1()
         .context("building the reflection service")?;
@@ -147,7 +147,7 @@ pub async fn serve(
 
 async fn set_health(reporter: &tonic_health::server::HealthReporter, status: ServingStatus) {
     reporter
-        .set_service_status(grasp_proto::SERVICE_NAME, status)
+        .set_service_status(grasp_api::SERVICE_NAME, status)
         .await;
     // The empty name is the server as a whole (gRPC health checking protocol).
     reporter.set_service_status("", status).await;

@@ -1,5 +1,6 @@
 //! The one service both transports call: runs the CPU-heavy core calls (the planning pipeline,
-//! the evaluator) on the blocking pool, behind one concurrency limit and a timeout.
+//! the evaluator, the registration) on the blocking pool, behind one concurrency limit and a
+//! timeout, counted by the in-flight gauge.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -7,7 +8,7 @@ use std::time::Duration;
 
 use grasp_core::eval::{EvalLimits, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
-use grasp_core::registration::ModelLibrary;
+use grasp_core::registration::{ModelLibrary, RegisterRequest, RegisterResponse, run_register};
 use grasp_core::scene::ObjectLibrary;
 use tokio::sync::Semaphore;
 
@@ -139,7 +140,47 @@ impl GraspService {
         result
     }
 
-    /// Runs `work` on the blocking pool holding one permit. A timed-out call keeps its permit
+    /// Registers a model in a scene (`/register`), under the same limit and timeout as planning
+    /// (both are seconds of CPU at worst).
+    pub async fn register(
+        &self,
+        request: RegisterRequest,
+    ) -> Result<RegisterResponse, ServiceError> {
+        let models = Arc::clone(&self.inner.models);
+        let limits = self.inner.pipeline.limits().decode;
+        let result = self
+            .run_blocking("registration", move || {
+                run_register(&models, &request, &limits)
+            })
+            .await;
+        match &result {
+            Ok(r) => tracing::info!(
+                model = %r.model_id,
+                fitness = r.fitness,
+                rmse = r.rmse,
+                hypotheses = r.hypotheses.len(),
+                total_ms = r.timings.total_ms(),
+                "registered"
+            ),
+            Err(e) => tracing::info!(code = e.code(), message = e.message(), "register refused"),
+        }
+        result
+    }
+
+    /// Builds every library model (PPF tables) now; the server calls it at startup on the
+    /// blocking pool so that the first request does not pay for it.
+    pub async fn warm_models(&self) -> Result<(), ServiceError> {
+        let models = Arc::clone(&self.inner.models);
+        tokio::task::spawn_blocking(move || models.warm())
+            .await
+            .map_err(|e| {
+                ServiceError::new(ErrorKind::Internal, "internal", format!("warm-up: {e}"))
+            })?
+            .map_err(ServiceError::from)
+    }
+
+    /// The one admission path of plan, evaluate and register: runs `work` on the blocking pool
+    /// holding one permit, counted by the in-flight gauge. A timed-out call keeps its permit
     /// until it really finishes, so abandoned work still counts against the limit.
     async fn run_blocking<T: Send + 'static>(
         &self,
@@ -154,8 +195,8 @@ impl GraspService {
                     ErrorKind::Overloaded,
                     "overloaded",
                     format!(
-                        "{} plans or evaluations are already running, the limit of this server; \
-                         retry later",
+                        "{} plans, evaluations or registrations are already running, the limit \
+                         of this server; retry later",
                         inner.max_concurrent
                     ),
                 )
@@ -185,13 +226,11 @@ impl GraspService {
     }
 }
 
-#[path = "service_register.rs"]
-mod register;
-
 #[cfg(test)]
 mod tests {
     use grasp_core::cloud::io::CloudInput;
     use grasp_core::math::Point;
+    use grasp_core::registration::ModelSource;
 
     use super::*;
 
@@ -223,5 +262,23 @@ mod tests {
         assert!(e.message().contains('1'), "{e}");
         drop(held);
         assert_ne!(s.plan(r).await.unwrap_err().kind(), ErrorKind::Overloaded);
+    }
+
+    #[tokio::test]
+    async fn registration_is_admitted_like_planning() {
+        let s = service(1);
+        let held = Arc::clone(&s.inner.permits).try_acquire_owned().unwrap();
+        let r = RegisterRequest::new(
+            CloudInput::Points(vec![Point::origin()]),
+            ModelSource::Id("door_handle".into()),
+        );
+        let e = s.register(r.clone()).await.unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Overloaded);
+        drop(held);
+        assert_ne!(
+            s.register(r).await.unwrap_err().kind(),
+            ErrorKind::Overloaded
+        );
+        assert_eq!(s.metrics().plans_in_flight(), 0);
     }
 }

@@ -8,8 +8,8 @@ pub mod task;
 use std::sync::OnceLock;
 use std::time::Duration;
 
-use grasp_proto::pb;
-use grasp_proto::pb::grasp_planner_client::GraspPlannerClient;
+use grasp_api::pb;
+use grasp_api::pb::grasp_planner_client::GraspPlannerClient;
 use serde_json::Value;
 use tonic::transport::Channel;
 

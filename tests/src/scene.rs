@@ -2,7 +2,7 @@
 //! camera (SPEC camera frame: +z forward). Coordinates are f32 values so that REST (JSON f64) and
 //! gRPC (f32) carry exactly the same cloud.
 
-use grasp_proto::pb;
+use grasp_api::pb;
 use serde_json::{Value, json};
 
 /// Sampling pitch of the synthetic surfaces (m).

@@ -4,13 +4,13 @@
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
+use grasp_api::pb;
 use grasp_core::constraints::task::{TaskDescriptor, assess};
 use grasp_core::grasp::Grasp;
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::parry::shape::Cuboid;
 use grasp_core::math::{Real, pose_from_row_major};
 use grasp_core::scene::{FunctionalKind, FunctionalTruth, Scene};
-use grasp_proto::pb;
 use serde_json::{Value, json};
 
 /// One shipped example.

@@ -5,9 +5,9 @@ use std::time::{Duration, Instant};
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
+use grasp_api::pb;
+use grasp_api::pb::cloud::Data;
 use grasp_e2e::{assert_valid_plan_works, grpc_plan, rest_error, rest_plan, scene, server};
-use grasp_proto::pb;
-use grasp_proto::pb::cloud::Data;
 use serde_json::json;
 use tonic::Code;
 

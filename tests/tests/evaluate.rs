@@ -3,9 +3,9 @@
 //! malformed or oversized request refused with a clear 4xx while the server keeps working.
 
 use base64::Engine;
+use grasp_api::pb;
+use grasp_api::rest::{EvaluateRequest, EvaluateResponse};
 use grasp_e2e::{Server, grpc_client, rest_error, rest_post, server};
-use grasp_proto::pb;
-use grasp_server::rest::dto_eval::{EvaluateRequest, EvaluateResponse};
 use serde_json::{Value, json};
 use tonic::Code;
 

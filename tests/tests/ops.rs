@@ -60,7 +60,7 @@ async fn metrics_count_plans_by_route_and_status() {
 async fn grpc_health_is_serving() {
     let s = server();
     let mut client = HealthClient::new(grasp_e2e::channel(&s).await);
-    for service in ["", grasp_proto::SERVICE_NAME] {
+    for service in ["", grasp_api::SERVICE_NAME] {
         let r = client
             .check(HealthCheckRequest {
                 service: service.into(),

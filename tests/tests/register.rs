@@ -3,9 +3,9 @@
 //! scene (400 / INVALID_ARGUMENT), a model over the size limit (413 / RESOURCE_EXHAUSTED), and a
 //! scene without the object (200, low fitness).
 
+use grasp_api::pb;
+use grasp_api::pb::register_request::Model;
 use grasp_e2e::{grpc_client, rest_error, scene, server};
-use grasp_proto::pb;
-use grasp_proto::pb::register_request::Model;
 use serde_json::{Value, json};
 use tonic::Code;
 

@@ -5,8 +5,8 @@
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
+use grasp_api::pb;
 use grasp_e2e::{assert_valid_plan_works, grpc_plan, rest_error, rest_plan, scene, server};
-use grasp_proto::pb;
 use serde_json::json;
 use tonic::Code;
 

@@ -4,10 +4,10 @@
 //! unknown task, a custom task with a zero-length axis and θ_max out of range are 4xx /
 //! INVALID_ARGUMENT with a message naming the field.
 
+use grasp_api::pb;
 use grasp_core::scene::FunctionalKind;
 use grasp_e2e::task::example;
 use grasp_e2e::{grpc_plan, rest_error, rest_plan, server};
-use grasp_proto::pb;
 use serde_json::{Value, json};
 use tonic::Code;
 

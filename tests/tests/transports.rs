@@ -19,10 +19,10 @@ async fn rest_and_grpc_give_the_same_grasps() {
     });
     let (status, rest) = rest_plan(&s, rest_request.to_string()).await;
     assert_eq!(status, 200, "{rest}");
-    let grpc_request = grasp_proto::pb::PlanRequest {
+    let grpc_request = grasp_api::pb::PlanRequest {
         seed: 42,
         max_grasps: Some(10),
-        ..scene::grpc_cloud(grasp_proto::pb::cloud::Data::Ply(ply))
+        ..scene::grpc_cloud(grasp_api::pb::cloud::Data::Ply(ply))
     };
     let grpc = grpc_plan(&s, grpc_request).await.expect("gRPC plan");
     let rest_grasps = rest["grasps"].as_array().expect("grasps");

@@ -16,8 +16,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
-use grasp_server::rest::dto::PlanResponse;
-use grasp_server::rest::dto_eval::EvaluateResponse;
+use grasp_api::rest::{EvaluateResponse, PlanResponse};
 use serde::Serialize;
 use serde_json::{Value, json};
 

@@ -9,6 +9,7 @@ pub mod matching;
 pub mod ppf;
 pub mod register;
 pub mod request;
+mod request_fields;
 mod sampling;
 pub mod scene;
 

@@ -3,10 +3,10 @@
 use std::time::Instant;
 
 use axum::http;
+use grasp_api::pb;
+use grasp_api::pb::grasp_planner_server::{GraspPlanner, GraspPlannerServer};
 use grasp_core::pipeline as core;
 use grasp_core::registration::RegisterRequest;
-use grasp_proto::pb;
-use grasp_proto::pb::grasp_planner_server::{GraspPlanner, GraspPlannerServer};
 use tonic::{Request, Response, Status};
 use tracing::Instrument;
 

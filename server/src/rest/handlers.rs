@@ -4,11 +4,10 @@ use axum::Json;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::IntoResponse;
+use grasp_api::rest::{self as dto, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline as core;
 
 use super::AppState;
-use super::dto;
-use super::dto_eval;
 use super::extract::AppJson;
 use crate::error::{ErrorKind, ServiceError};
 
@@ -40,9 +39,9 @@ pub async fn plan(
 #[utoipa::path(
     post,
     path = "/evaluate",
-    request_body = dto_eval::EvaluateRequest,
+    request_body = EvaluateRequest,
     responses(
-        (status = 200, description = "One verdict per grasp and the metrics", body = dto_eval::EvaluateResponse),
+        (status = 200, description = "One verdict per grasp and the metrics", body = EvaluateResponse),
         (status = 400, description = "Malformed request, grasp, shape or cloud", body = dto::ErrorBody),
         (status = 404, description = "An object_id the server does not know", body = dto::ErrorBody),
         (status = 413, description = "Body, grasps, objects, mesh size or cloud over the documented limits", body = dto::ErrorBody),
@@ -52,15 +51,11 @@ pub async fn plan(
 )]
 pub async fn evaluate(
     State(state): State<AppState>,
-    AppJson(body): AppJson<dto_eval::EvaluateRequest>,
-) -> Result<Json<dto_eval::EvaluateResponse>, ServiceError> {
+    AppJson(body): AppJson<EvaluateRequest>,
+) -> Result<Json<EvaluateResponse>, ServiceError> {
     let request = grasp_core::eval::EvaluateRequest::try_from(body)?;
     let response = state.service.evaluate(request).await?;
-    // Through the gRPC message: one conversion from the domain for both transports.
-    let wire = grasp_proto::pb::EvaluateResponse::from(&response);
-    let body = dto_eval::EvaluateResponse::try_from(wire)
-        .map_err(|e| ServiceError::new(ErrorKind::Internal, "internal", e.to_string()))?;
-    Ok(Json(body))
+    Ok(Json(EvaluateResponse::from(&response)))
 }
 
 /// Liveness: the process answers.

@@ -2,11 +2,10 @@
 
 use axum::Json;
 use axum::extract::State;
+use grasp_api::rest::{self as dto, RegisterRequest, RegisterResponse};
 use grasp_core::registration as core;
 
 use super::AppState;
-use super::dto;
-use super::dto_register;
 use super::extract::AppJson;
 use crate::error::ServiceError;
 
@@ -14,9 +13,9 @@ use crate::error::ServiceError;
 #[utoipa::path(
     post,
     path = "/register",
-    request_body = dto_register::RegisterRequest,
+    request_body = RegisterRequest,
     responses(
-        (status = 200, description = "The pose, its fitness (low when the scene does not hold the object) and the PPF hypotheses", body = dto_register::RegisterResponse),
+        (status = 200, description = "The pose, its fitness (low when the scene does not hold the object) and the PPF hypotheses", body = RegisterResponse),
         (status = 400, description = "Malformed request, empty or invalid cloud, bad tolerance", body = dto::ErrorBody),
         (status = 404, description = "Unknown model_id", body = dto::ErrorBody),
         (status = 413, description = "Body, scene or inline model over the limits", body = dto::ErrorBody),
@@ -26,9 +25,9 @@ use crate::error::ServiceError;
 )]
 pub async fn register(
     State(state): State<AppState>,
-    AppJson(body): AppJson<dto_register::RegisterRequest>,
-) -> Result<Json<dto_register::RegisterResponse>, ServiceError> {
+    AppJson(body): AppJson<RegisterRequest>,
+) -> Result<Json<RegisterResponse>, ServiceError> {
     let request = core::RegisterRequest::try_from(body)?;
     let response = state.service.register(request).await?;
-    Ok(Json(dto_register::RegisterResponse::from(&response)))
+    Ok(Json(RegisterResponse::from(&response)))
 }

@@ -1,18 +1,10 @@
 //! The REST (axum) transport: routes, the per-request middleware (request id, tracing span,
 //! metrics), the body limit.
 
-pub mod dto;
-pub mod dto_eval;
-pub mod dto_eval_pb;
-pub mod dto_grasp;
-pub mod dto_register;
-pub mod dto_robot;
-pub mod dto_task;
 mod extract;
 mod handlers;
 mod handlers_register;
 pub mod openapi;
-pub mod ordered;
 
 use std::time::Instant;
 

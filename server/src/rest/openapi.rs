@@ -1,9 +1,10 @@
 //! The REST contract, generated from the DTOs and handlers; `openapi.yaml` at the repository root
 //! is this document, kept equal by a golden test and served from the same bytes.
 
+use grasp_api::rest as dto;
 use utoipa::OpenApi;
 
-use super::{dto, handlers, handlers_register};
+use super::{handlers, handlers_register};
 
 /// The committed contract, served at `/openapi.yaml`.
 pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");

@@ -1,38 +1,31 @@
-//! `/evaluate` between its REST and gRPC shapes. The response: the REST handler converts the
-//! domain response to the gRPC message and then to the REST shape, so the two transports share
-//! one conversion from the domain and cannot disagree; clients (grasp-cli, the e2e tests) use
-//! the same function to print or compare a gRPC answer in the REST shape. The request: REST →
-//! gRPC for clients.
+//! `/evaluate` between its REST and gRPC shapes, for clients (grasp-cli, the e2e tests): a gRPC
+//! answer in the REST shape, and a REST request as its gRPC message.
 
 use grasp_core::cloud::io::CloudInput;
 use grasp_core::{Error, Result};
-use grasp_proto::{convert_eval, pb};
 
-use super::dto::{Gripper, Plane};
-use super::dto_eval::{
+use super::{array, stage_timings};
+use crate::pb;
+use crate::proto::eval::pb_cloud;
+use crate::rest::{
     AngleError, Contact, EvalCloudStats, EvalMetrics, EvalObject, EvalScene, EvaluateRequest,
-    EvaluateResponse, EvaluatedObject, GraspInput, GroundTruthGrasp, Mesh, Shape, Verdict,
+    EvaluateResponse, EvaluatedObject, GraspInput, GroundTruthGrasp, Mesh, OrderedMap, Plane,
+    Shape, Verdict,
 };
-use super::ordered::OrderedMap;
 
-fn array<const N: usize>(what: &str, v: Vec<f64>) -> Result<[f64; N]> {
-    let n = v.len();
-    v.try_into().map_err(|_| {
-        Error::invalid(
-            format!("response {what}"),
-            format!("{n} numbers, expected {N}"),
-        )
-    })
+same_fields! {
+    { mean_deg, median_deg, count }
+    pb::AngleError => AngleError,
 }
 
-/// Map entries ordered by their numeric key (k, μ, label), as the domain lists them.
-fn by_number<V>(map: std::collections::HashMap<String, V>) -> OrderedMap<V> {
-    let mut entries: Vec<(String, V)> = map.into_iter().collect();
-    entries.sort_by(|a, b| {
-        let key = |s: &str| s.parse::<f64>().unwrap_or(f64::INFINITY);
-        key(&a.0).total_cmp(&key(&b.0)).then_with(|| a.0.cmp(&b.0))
-    });
-    OrderedMap(entries)
+same_fields! {
+    { input_points, dropped_non_finite, table_points, normals_estimated }
+    pb::EvalCloudStats => EvalCloudStats,
+}
+
+same_fields! {
+    { label, name, kind }
+    pb::EvaluatedObject => EvaluatedObject,
 }
 
 impl TryFrom<pb::EvaluateResponse> for EvaluateResponse {
@@ -68,64 +61,21 @@ impl TryFrom<pb::EvaluateResponse> for EvaluateResponse {
                 grasps,
                 successes,
                 success_rate,
-                precision_at: by_number(precision_at),
+                precision_at: OrderedMap::by_number(precision_at),
                 ap,
-                ap_per_mu: by_number(ap_per_mu),
+                ap_per_mu: OrderedMap::by_number(ap_per_mu),
                 graspable_objects,
                 recall,
                 f1,
                 coverage,
-                pose_angle_error: pose_angle_error.map(
-                    |pb::AngleError {
-                         mean_deg,
-                         median_deg,
-                         count,
-                     }| AngleError {
-                        mean_deg,
-                        median_deg,
-                        count,
-                    },
-                ),
-                effective_grasps: by_number(effective_grasps),
+                pose_angle_error: pose_angle_error.map(AngleError::from),
+                effective_grasps: OrderedMap::by_number(effective_grasps),
                 effective_grasps_mean,
             },
-            objects: objects
-                .into_iter()
-                .map(
-                    |pb::EvaluatedObject { label, name, kind }| EvaluatedObject {
-                        label,
-                        name,
-                        kind,
-                    },
-                )
-                .collect(),
-            table: table
-                .map(|pb::Plane { normal, d }| {
-                    Ok::<_, Error>(Plane {
-                        normal: array("table.normal", normal)?,
-                        d,
-                    })
-                })
-                .transpose()?,
-            cloud: cloud.map(
-                |pb::EvalCloudStats {
-                     input_points,
-                     dropped_non_finite,
-                     table_points,
-                     normals_estimated,
-                 }| EvalCloudStats {
-                    input_points,
-                    dropped_non_finite,
-                    table_points,
-                    normals_estimated,
-                },
-            ),
-            timings_ms: OrderedMap(
-                timings_ms
-                    .into_iter()
-                    .map(|pb::StageTiming { stage, ms }| (stage, ms))
-                    .collect(),
-            ),
+            objects: objects.into_iter().map(EvaluatedObject::from).collect(),
+            table: table.map(Plane::try_from).transpose()?,
+            cloud: cloud.map(EvalCloudStats::from),
+            timings_ms: stage_timings(timings_ms),
         })
     }
 }
@@ -185,18 +135,14 @@ impl TryFrom<EvaluateRequest> for pb::EvaluateRequest {
             friction_threshold,
         } = value;
         use pb::evaluate_request::Target;
-        let plane = |Plane { normal, d }: Plane| pb::Plane {
-            normal: normal.to_vec(),
-            d,
-        };
         let target = match (scene, cloud) {
             (Some(EvalScene { objects, table }), None) => Some(Target::Scene(pb::EvalScene {
                 objects: objects.into_iter().map(pb_object).collect(),
-                table: table.map(plane),
+                table: table.map(pb::Plane::from),
             })),
             (None, Some(cloud)) => Some(Target::Cloud(pb::EvalCloud {
-                cloud: Some(convert_eval::pb_cloud(&CloudInput::try_from(cloud)?)),
-                table: table.map(plane),
+                cloud: Some(pb_cloud(&CloudInput::try_from(cloud)?)),
+                table: table.map(pb::Plane::from),
             })),
             // Left for the server to refuse, with its own message.
             _ => None,
@@ -223,25 +169,7 @@ impl TryFrom<EvaluateRequest> for pb::EvaluateRequest {
                     },
                 )
                 .collect(),
-            gripper: gripper.map(
-                |Gripper {
-                     max_width,
-                     finger_thickness,
-                     finger_depth,
-                     finger_length,
-                     finger_tip_z,
-                     palm_thickness,
-                     mass,
-                 }| pb::GripperOverrides {
-                    max_width,
-                    finger_thickness,
-                    finger_depth,
-                    finger_length,
-                    finger_tip_z,
-                    palm_thickness,
-                    mass,
-                },
-            ),
+            gripper: gripper.map(pb::GripperOverrides::from),
             friction_threshold,
         })
     }

@@ -4,6 +4,7 @@
 use std::fmt;
 use std::marker::PhantomData;
 
+use grasp_core::pipeline::Timings;
 use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -14,6 +15,29 @@ pub struct OrderedMap<V>(pub Vec<(String, V)>);
 impl<V> OrderedMap<V> {
     pub fn get(&self, key: &str) -> Option<&V> {
         self.0.iter().find(|(k, _)| k == key).map(|(_, v)| v)
+    }
+
+    /// The entries ordered by their numeric key (k, μ, label); keys that are not numbers last,
+    /// by name.
+    pub fn by_number(entries: impl IntoIterator<Item = (String, V)>) -> Self {
+        let mut entries: Vec<(String, V)> = entries.into_iter().collect();
+        entries.sort_by(|a, b| {
+            let key = |s: &str| s.parse::<f64>().unwrap_or(f64::INFINITY);
+            key(&a.0).total_cmp(&key(&b.0)).then_with(|| a.0.cmp(&b.0))
+        });
+        OrderedMap(entries)
+    }
+}
+
+/// Milliseconds per stage, in execution order.
+impl From<&Timings> for OrderedMap<f64> {
+    fn from(timings: &Timings) -> Self {
+        OrderedMap(
+            timings
+                .iter()
+                .map(|(stage, ms)| (stage.to_owned(), ms))
+                .collect(),
+        )
     }
 }
 

@@ -1,22 +1,19 @@
-//! REST wire types: plain JSON shapes (SPEC "API minimum"), converted to and from the core's
-//! domain types here, at the edge. Unknown fields are refused so that a typo is a 400, not a
-//! silently ignored option.
+//! `/plan`'s REST shapes (and the cloud, gripper, plane and error bodies the other endpoints
+//! share), converted to and from the core's domain types.
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
 use grasp_core::pipeline::{self as core, RejectReason};
 use grasp_core::{Error, Result};
-use grasp_proto::convert;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-pub use super::dto_grasp::{Grasp, Trajectory, TrajectorySegment};
-use super::dto_robot::Robot;
-pub use super::dto_task::{
-    GraspTask, PlanRegistration, PlanTaskFrame, RejectedGrasp, Task, TaskFrameInput,
-};
+use super::grasp::Grasp;
 use super::ordered::OrderedMap;
+use super::robot::Robot;
+use super::task::{PlanRegistration, PlanTaskFrame, RejectedGrasp, Task, TaskFields, task_fields};
+use crate::{fields, pb};
 
 /// `/plan` request.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -262,40 +259,23 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
         if let Some(s) = seed {
             request.seed = s;
         }
-        if let Some(g) = gripper {
-            let Gripper {
-                max_width,
-                finger_thickness,
-                finger_depth,
-                finger_length,
-                finger_tip_z,
-                palm_thickness,
-                mass,
-            } = g;
-            grasp_core::gripper::GripperOverrides {
-                max_width,
-                finger_thickness,
-                finger_depth,
-                finger_length,
-                finger_tip_z,
-                palm_thickness,
-                mass,
-            }
-            .apply(&mut request.gripper);
-        }
+        fields::override_gripper(
+            &mut request.gripper,
+            gripper.map(pb::GripperOverrides::from),
+        );
         request.obstacles = obstacles
             .iter()
             .enumerate()
-            .map(|(i, Obstacle { pose, size })| convert::obstacle(i, pose, size))
+            .map(|(i, Obstacle { pose, size })| fields::obstacle(i, pose, size))
             .collect::<Result<_>>()?;
         if let Some(Workspace { min, max }) = workspace {
-            request.workspace = Some(convert::aabb(&min, &max)?);
+            request.workspace = Some(fields::aabb(&min, &max)?);
         }
         if let Some(Plane { normal, d }) = table {
-            request.table = Some(convert::plane("table", &normal, d)?);
+            request.table = Some(fields::plane("table", &normal, d)?);
         }
         if let Some(v) = viewpoint {
-            request.viewpoint = convert::point("viewpoint", &v)?;
+            request.viewpoint = fields::point("viewpoint", &v)?;
         }
         if let Some(c) = clearance {
             request.clearance = c;
@@ -306,6 +286,15 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
         request.prefer_low_energy = prefer_low_energy.unwrap_or(false);
         request.return_rejected = return_rejected.unwrap_or(false);
         Ok(request)
+    }
+}
+
+impl From<&grasp_core::geometry::Plane> for Plane {
+    fn from(value: &grasp_core::geometry::Plane) -> Self {
+        Plane {
+            normal: value.normal.into_inner().into(),
+            d: value.d,
+        }
     }
 }
 
@@ -426,26 +415,12 @@ impl From<&core::PlanResponse> for PlanResponse {
             task,
             rejected_grasps,
         } = value;
-        let super::dto_task::TaskFields {
+        let TaskFields {
             task_frame,
             object_pose,
             registration,
             no_task_frame_reason,
-        } = super::dto_task::task_fields(task.as_ref());
-        let core::CloudStats {
-            input_points,
-            dropped_non_finite,
-            after_crop,
-            table_inliers,
-            after_voxel,
-            points_used,
-        } = *cloud;
-        let core::ModelInfo {
-            name,
-            version,
-            params,
-            fallback,
-        } = model;
+        } = task_fields(task.as_ref());
         PlanResponse {
             grasps: grasps.iter().map(Grasp::from).collect(),
             rejected: OrderedMap(
@@ -455,30 +430,10 @@ impl From<&core::PlanResponse> for PlanResponse {
                     .collect(),
             ),
             candidates: *candidates as u64,
-            cloud: CloudStats {
-                input_points: input_points as u64,
-                dropped_non_finite: dropped_non_finite as u64,
-                after_crop: after_crop as u64,
-                table_inliers: table_inliers as u64,
-                after_voxel: after_voxel as u64,
-                points_used: points_used as u64,
-            },
-            table: table.as_ref().map(|p| Plane {
-                normal: [p.normal.x, p.normal.y, p.normal.z],
-                d: p.d,
-            }),
-            timings_ms: OrderedMap(
-                timings
-                    .iter()
-                    .map(|(stage, ms)| (stage.to_owned(), ms))
-                    .collect(),
-            ),
-            model: Model {
-                name: name.clone(),
-                version: version.clone(),
-                params: *params,
-                fallback: *fallback,
-            },
+            cloud: CloudStats::from(pb::CloudStats::from(cloud)),
+            table: table.as_ref().map(Plane::from),
+            timings_ms: OrderedMap::from(timings),
+            model: Model::from(pb::ModelInfo::from(model)),
             task_frame,
             object_pose,
             registration,
@@ -489,5 +444,5 @@ impl From<&core::PlanResponse> for PlanResponse {
 }
 
 #[cfg(test)]
-#[path = "dto_tests.rs"]
+#[path = "plan_tests.rs"]
 mod tests;

@@ -8,13 +8,12 @@ use grasp_core::eval::{
     Verdict,
 };
 use grasp_core::geometry::Plane;
-use grasp_core::grasp::Grasp;
-use grasp_core::gripper::{GripperGeometry, GripperOverrides};
+use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::{Point, Real, pose_to_row_major};
-use grasp_core::scene::{Obstacle, ShapeSpec, TABLE_LABEL};
+use grasp_core::scene::ShapeSpec;
 use grasp_core::{Error, Result};
 
-use crate::convert::{plane, point, pose};
+use crate::fields::{grasp, key, obstacle_label, override_gripper, plane, point, pose};
 use crate::pb;
 
 impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
@@ -80,46 +79,12 @@ impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
                 },
             )
             .collect::<Result<_>>()?;
-        if let Some(g) = gripper {
-            GripperOverrides::from(g).apply(&mut request.gripper);
-        }
+        override_gripper(&mut request.gripper, gripper);
         if let Some(mu) = friction_threshold {
             request.config.friction_threshold = mu;
         }
         Ok(request)
     }
-}
-
-impl From<pb::GripperOverrides> for GripperOverrides {
-    fn from(value: pb::GripperOverrides) -> Self {
-        let pb::GripperOverrides {
-            max_width,
-            finger_thickness,
-            finger_depth,
-            finger_length,
-            finger_tip_z,
-            palm_thickness,
-            mass,
-        } = value;
-        GripperOverrides {
-            max_width,
-            finger_thickness,
-            finger_depth,
-            finger_length,
-            finger_tip_z,
-            palm_thickness,
-            mass,
-        }
-    }
-}
-
-/// A grasp from its pose (16 row-major numbers), width and score; ranges are the core's checks.
-pub fn grasp(field: &str, pose_values: &[Real], width: Real, score: Real) -> Result<Grasp> {
-    Ok(Grasp {
-        pose: pose(&format!("{field}.pose"), pose_values)?,
-        width,
-        score,
-    })
 }
 
 fn eval_object(index: usize, value: pb::EvalObject) -> Result<EvalObject> {
@@ -350,14 +315,6 @@ pub fn pb_cloud(cloud: &CloudInput) -> pb::Cloud {
     pb::Cloud { data: Some(data) }
 }
 
-/// The label the API reports for what a collision hit (0 is the table).
-pub fn obstacle_label(o: &Obstacle) -> u32 {
-    match o {
-        Obstacle::Table => TABLE_LABEL,
-        Obstacle::Object(l) => *l,
-    }
-}
-
 impl From<&core::EvaluateResponse> for pb::EvaluateResponse {
     fn from(value: &core::EvaluateResponse) -> Self {
         let core::EvaluateResponse {
@@ -371,37 +328,56 @@ impl From<&core::EvaluateResponse> for pb::EvaluateResponse {
         pb::EvaluateResponse {
             verdicts: verdicts.iter().map(pb::Verdict::from).collect(),
             metrics: Some(pb::EvalMetrics::from(metrics)),
-            objects: objects
-                .iter()
-                .map(
-                    |core::EvaluatedObject { label, name, kind }| pb::EvaluatedObject {
-                        label: *label,
-                        name: name.clone(),
-                        kind: (*kind).to_owned(),
-                    },
-                )
-                .collect(),
+            objects: objects.iter().map(pb::EvaluatedObject::from).collect(),
             table: table.as_ref().map(pb_plane),
-            cloud: cloud.map(
-                |core::CloudSummary {
-                     input_points,
-                     dropped_non_finite,
-                     table_points,
-                     normals_estimated,
-                 }| pb::EvalCloudStats {
-                    input_points: input_points as u64,
-                    dropped_non_finite: dropped_non_finite as u64,
-                    table_points: table_points as u64,
-                    normals_estimated,
-                },
-            ),
-            timings_ms: timings
-                .iter()
-                .map(|(stage, ms)| pb::StageTiming {
-                    stage: stage.to_owned(),
-                    ms,
-                })
-                .collect(),
+            cloud: cloud.as_ref().map(pb::EvalCloudStats::from),
+            timings_ms: super::stage_timings(timings),
+        }
+    }
+}
+
+/// Also the REST shape's source (the two carry the same values).
+impl From<&core::EvaluatedObject> for pb::EvaluatedObject {
+    fn from(value: &core::EvaluatedObject) -> Self {
+        let core::EvaluatedObject { label, name, kind } = value;
+        pb::EvaluatedObject {
+            label: *label,
+            name: name.clone(),
+            kind: (*kind).to_owned(),
+        }
+    }
+}
+
+/// Also the REST shape's source.
+impl From<&core::CloudSummary> for pb::EvalCloudStats {
+    fn from(value: &core::CloudSummary) -> Self {
+        let core::CloudSummary {
+            input_points,
+            dropped_non_finite,
+            table_points,
+            normals_estimated,
+        } = *value;
+        pb::EvalCloudStats {
+            input_points: input_points as u64,
+            dropped_non_finite: dropped_non_finite as u64,
+            table_points: table_points as u64,
+            normals_estimated,
+        }
+    }
+}
+
+/// Also the REST shape's source.
+impl From<&core::AngleError> for pb::AngleError {
+    fn from(value: &core::AngleError) -> Self {
+        let core::AngleError {
+            mean,
+            median,
+            count,
+        } = *value;
+        pb::AngleError {
+            mean_deg: mean.to_degrees(),
+            median_deg: median.to_degrees(),
+            count: count as u64,
         }
     }
 }
@@ -445,11 +421,6 @@ impl From<&Verdict> for pb::Verdict {
     }
 }
 
-/// A friction coefficient or k as a map key: the shortest decimal that parses back to it.
-pub fn key(v: impl std::fmt::Display) -> String {
-    v.to_string()
-}
-
 impl From<&core::Metrics> for pb::EvalMetrics {
     fn from(value: &core::Metrics) -> Self {
         let core::Metrics {
@@ -478,17 +449,7 @@ impl From<&core::Metrics> for pb::EvalMetrics {
             recall: *recall,
             f1: *f1,
             coverage: *coverage,
-            pose_angle_error: angle_error.map(
-                |core::AngleError {
-                     mean,
-                     median,
-                     count,
-                 }| pb::AngleError {
-                    mean_deg: mean.to_degrees(),
-                    median_deg: median.to_degrees(),
-                    count: count as u64,
-                },
-            ),
+            pose_angle_error: angle_error.as_ref().map(pb::AngleError::from),
             effective_grasps: effective_grasps
                 .iter()
                 .map(|(label, n)| (key(label), *n as u64))
@@ -499,5 +460,5 @@ impl From<&core::Metrics> for pb::EvalMetrics {
 }
 
 #[cfg(test)]
-#[path = "convert_eval_tests.rs"]
+#[path = "eval_tests.rs"]
 mod tests;

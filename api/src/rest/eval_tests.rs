@@ -1,6 +1,6 @@
+use crate::pb;
 use grasp_core::ErrorKind;
 use grasp_core::eval::EvalTarget;
-use grasp_proto::pb;
 
 use super::*;
 

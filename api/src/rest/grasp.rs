@@ -1,13 +1,12 @@
-//! REST wire type of a returned grasp and of its trajectory (split from `dto.rs` to keep files
-//! short).
+//! The REST shape of a returned grasp and of its trajectory.
 
 use grasp_core::math::{pose_to_row_major, quaternion_wxyz};
 use grasp_core::pipeline as core;
-use grasp_core::robot::{SampledSegment, SampledTrajectory};
-use grasp_core::{Error, Result};
-use grasp_proto::pb;
+use grasp_core::robot::SampledTrajectory;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
+
+use crate::pb;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Grasp {
@@ -38,7 +37,7 @@ pub struct Grasp {
     pub trajectory: Option<Trajectory>,
     /// How the grasp meets the task (eq. 2.13); null for pick.
     #[serde(default)]
-    pub task: Option<super::dto_task::GraspTask>,
+    pub task: Option<super::task::GraspTask>,
 }
 
 /// Samples of the 1 kHz trajectory the energy is computed on: the first is the request's
@@ -92,7 +91,7 @@ impl From<&core::PlannedGrasp> for Grasp {
             duration_s: robot.map(|r| r.duration_s),
             peak_torque_nm: robot.map(|r| r.peak_torque_nm),
             trajectory: robot.and_then(|r| r.trajectory.as_ref().map(Trajectory::from)),
-            task: task.as_ref().map(super::dto_task::GraspTask::from),
+            task: task.as_ref().map(super::task::GraspTask::from),
         }
     }
 }
@@ -113,77 +112,8 @@ impl From<&SampledTrajectory> for Trajectory {
             velocities: velocities.clone(),
             segments: segments
                 .iter()
-                .map(
-                    |&SampledSegment {
-                         kind,
-                         first,
-                         last,
-                         start_s,
-                         end_s,
-                     }| TrajectorySegment {
-                        kind: kind.as_str().to_owned(),
-                        start_s,
-                        end_s,
-                        first_sample: first as u32,
-                        last_sample: last as u32,
-                    },
-                )
+                .map(|s| TrajectorySegment::from(pb::TrajectorySegment::from(s)))
                 .collect(),
         }
-    }
-}
-
-/// The gRPC form in the REST shape (the CLI prints both transports alike).
-impl TryFrom<pb::Trajectory> for Trajectory {
-    type Error = Error;
-
-    fn try_from(value: pb::Trajectory) -> Result<Self> {
-        let pb::Trajectory {
-            sample_rate_hz,
-            times_s,
-            positions,
-            velocities,
-            segments,
-        } = value;
-        let rows = |field: &str, flat: Vec<f64>| -> Result<Vec<[f64; 6]>> {
-            if flat.len() != 6 * times_s.len() {
-                return Err(Error::invalid(
-                    format!("trajectory.{field}"),
-                    format!(
-                        "needs 6 numbers per sample ({} samples), got {}",
-                        times_s.len(),
-                        flat.len()
-                    ),
-                ));
-            }
-            Ok(flat
-                .chunks_exact(6)
-                .map(|c| std::array::from_fn(|i| c[i]))
-                .collect())
-        };
-        Ok(Trajectory {
-            sample_rate_hz,
-            positions: rows("positions", positions)?,
-            velocities: rows("velocities", velocities)?,
-            times_s,
-            segments: segments
-                .into_iter()
-                .map(
-                    |pb::TrajectorySegment {
-                         kind,
-                         start_s,
-                         end_s,
-                         first_sample,
-                         last_sample,
-                     }| TrajectorySegment {
-                        kind,
-                        start_s,
-                        end_s,
-                        first_sample,
-                        last_sample,
-                    },
-                )
-                .collect(),
-        })
     }
 }

@@ -1,16 +1,16 @@
-//! `/register` wire types (SPEC "API minimum": `cloud`, `model_id` or `model_cloud`, optional
-//! `init_pose` → `pose`, `fitness`, `rmse`, `iterations`, `hypotheses`, `timings_ms`).
+//! `/register`'s REST shapes: `cloud`, `model_id` or `model_cloud`, optional `init_pose` in;
+//! `pose`, `fitness`, `rmse`, `iterations`, `hypotheses`, `timings_ms` out.
 
 use grasp_core::cloud::io::CloudInput;
 use grasp_core::math::{Point, Vector, pose_to_row_major};
 use grasp_core::registration::{self as core, ModelSource, TableChoice};
 use grasp_core::{Error, Result};
-use grasp_proto::convert;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::dto::{Cloud, Plane};
 use super::ordered::OrderedMap;
+use super::plan::{Cloud, Plane};
+use crate::fields;
 
 /// `/register` request: exactly one of `model_id` and `model_cloud`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -95,13 +95,6 @@ pub struct TaskFrame {
     pub force_direction: [f64; 3],
 }
 
-fn finite(field: &str, rows: &[[f64; 3]]) -> Result<()> {
-    match rows.iter().flatten().find(|v| !v.is_finite()) {
-        Some(v) => Err(Error::invalid(field, format!("must be finite, got {v}"))),
-        None => Ok(()),
-    }
-}
-
 impl TryFrom<RegisterRequest> for core::RegisterRequest {
     type Error = Error;
 
@@ -121,24 +114,10 @@ impl TryFrom<RegisterRequest> for core::RegisterRequest {
         } = value;
         let model = match (model_id, model_cloud) {
             (Some(id), None) => ModelSource::Id(id),
-            (None, Some(ModelCloud { points, normals })) => {
-                if normals.as_ref().is_some_and(|n| n.len() != points.len()) {
-                    return Err(Error::invalid(
-                        "model_cloud.normals",
-                        "needs exactly one normal per point",
-                    ));
-                }
-                finite("model_cloud.points", &points)?;
-                finite("model_cloud.normals", normals.as_deref().unwrap_or(&[]))?;
-                ModelSource::Cloud {
-                    points: points
-                        .iter()
-                        .map(|p| Point::new(p[0], p[1], p[2]))
-                        .collect(),
-                    normals: normals
-                        .map(|n| n.iter().map(|v| Vector::new(v[0], v[1], v[2])).collect()),
-                }
-            }
+            (None, Some(ModelCloud { points, normals })) => ModelSource::inline_cloud(
+                points.into_iter().map(Point::from).collect(),
+                normals.map(|n| n.into_iter().map(Vector::from).collect()),
+            )?,
             _ => {
                 return Err(Error::invalid(
                     "model",
@@ -148,7 +127,7 @@ impl TryFrom<RegisterRequest> for core::RegisterRequest {
         };
         let mut request = core::RegisterRequest::new(CloudInput::try_from(cloud)?, model);
         if let Some(m) = init_pose {
-            request.init_pose = Some(convert::pose("init_pose", &m)?);
+            request.init_pose = Some(fields::pose("init_pose", &m)?);
         }
         if let Some(e) = matching_epsilon {
             request.matching_epsilon = e;
@@ -159,16 +138,12 @@ impl TryFrom<RegisterRequest> for core::RegisterRequest {
         if let Some(e) = icp_convergence {
             request.icp_convergence = e;
         }
-        request.table = match (table, no_table) {
-            (Some(_), true) => {
-                return Err(Error::invalid("table", "cannot be given with no_table"));
-            }
-            (Some(Plane { normal, d }), false) => {
-                TableChoice::Given(convert::plane("table", &normal, d)?)
-            }
-            (None, true) => TableChoice::None,
-            (None, false) => TableChoice::Estimate,
-        };
+        request.table = TableChoice::from_request(
+            table
+                .map(|Plane { normal, d }| fields::plane("table", &normal, d))
+                .transpose()?,
+            no_table,
+        )?;
         request.upright = !no_upright;
         request.seed = seed.unwrap_or(0);
         Ok(request)
@@ -211,12 +186,7 @@ impl From<&core::RegisterResponse> for RegisterResponse {
                 force_direction: v3(&t.force_direction),
             }),
             scene_points: *scene_points as u64,
-            timings_ms: OrderedMap(
-                timings
-                    .iter()
-                    .map(|(stage, ms)| (stage.to_owned(), ms))
-                    .collect(),
-            ),
+            timings_ms: OrderedMap::from(timings),
         }
     }
 }

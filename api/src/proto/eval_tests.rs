@@ -1,5 +1,7 @@
 use grasp_core::ErrorKind;
+use grasp_core::grasp::Grasp;
 use grasp_core::math::{Pose, Rotation, Vector};
+use grasp_core::scene::Obstacle;
 use proptest::prelude::*;
 
 use super::*;

@@ -1,19 +1,13 @@
-//! Conversions between the `grasp.v1` wire types and the core's domain types.
-//!
-//! Validation happens here, at the edge: wrong array lengths, non-rigid poses and unknown names
-//! become the core's [`Error`] (InvalidArgument) before anything reaches the pipeline. Every
-//! conversion destructures its source exhaustively, so a field added to the proto or to the core
-//! type cannot be dropped silently. The `pub fn` helpers are shared with the REST DTOs.
+//! `Plan` conversions: wire request → domain request, domain response → wire response; the
+//! cloud message, and the wire names whose empty string is the default.
 
 use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
-use grasp_core::geometry::{Aabb, OrientedBox, Plane};
-use grasp_core::math::{
-    Point, Pose, Real, Vector, pose_from_row_major, pose_to_row_major, quaternion_wxyz,
-};
+use grasp_core::math::{Point, Real, pose_to_row_major, quaternion_wxyz};
 use grasp_core::pipeline::{self as core, PlannerKind, RejectReason, TaskKind};
-use grasp_core::robot::{DEFAULT_RETURNED_RATE_HZ, SampledSegment, SampledTrajectory};
+use grasp_core::robot::{SampledSegment, SampledTrajectory};
 use grasp_core::{Error, Result};
 
+use crate::fields::{RobotFields, aabb, obstacle, override_gripper, plane, point, robot};
 use crate::pb;
 
 impl TryFrom<pb::PlanRequest> for core::PlanRequest {
@@ -39,7 +33,7 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
         } = value;
         let cloud = cloud.ok_or_else(|| Error::invalid("cloud", "is required"))?;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
-        (request.task, request.task_params) = crate::convert_task::task(task)?;
+        (request.task, request.task_params) = super::task::task(task)?;
         if let Some(n) = max_grasps {
             request.max_grasps = n as usize;
         }
@@ -48,27 +42,7 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             request.num_points = n as usize;
         }
         request.seed = seed;
-        if let Some(g) = gripper {
-            let pb::GripperOverrides {
-                max_width,
-                finger_thickness,
-                finger_depth,
-                finger_length,
-                finger_tip_z,
-                palm_thickness,
-                mass,
-            } = g;
-            grasp_core::gripper::GripperOverrides {
-                max_width,
-                finger_thickness,
-                finger_depth,
-                finger_length,
-                finger_tip_z,
-                palm_thickness,
-                mass,
-            }
-            .apply(&mut request.gripper);
-        }
+        override_gripper(&mut request.gripper, gripper);
         request.obstacles = obstacles
             .into_iter()
             .enumerate()
@@ -191,103 +165,6 @@ pub fn planner_kind(name: &str) -> Result<PlannerKind> {
     }
 }
 
-fn exactly<const N: usize>(field: &str, values: &[Real]) -> Result<[Real; N]> {
-    values
-        .try_into()
-        .map_err(|_| Error::invalid(field, format!("needs {N} numbers, got {}", values.len())))
-}
-
-/// A rigid pose from 16 row-major numbers.
-pub fn pose(field: &str, values: &[Real]) -> Result<Pose> {
-    let m = exactly::<16>(field, values)?;
-    pose_from_row_major(&m).ok_or_else(|| {
-        Error::invalid(
-            field,
-            format!(
-                "not a rigid transform (rotation block must be orthonormal with determinant +1 \
-                 and the last row 0 0 0 1, to within {}): {m:?}",
-                grasp_core::math::RIGID_TOLERANCE
-            ),
-        )
-    })
-}
-
-/// A finite point from 3 numbers.
-pub fn point(field: &str, values: &[Real]) -> Result<Point> {
-    let [x, y, z] = exactly::<3>(field, values)?;
-    if ![x, y, z].iter().all(|v| v.is_finite()) {
-        return Err(Error::invalid(
-            field,
-            format!("must be finite, got {values:?}"),
-        ));
-    }
-    Ok(Point::new(x, y, z))
-}
-
-/// Obstacle `index`: its center pose (16 numbers) and full edge lengths (3 numbers, m).
-pub fn obstacle(index: usize, pose_values: &[Real], size: &[Real]) -> Result<OrientedBox> {
-    let pose = pose(&format!("obstacles[{index}].pose"), pose_values)?;
-    let size = point(&format!("obstacles[{index}].size"), size)?;
-    OrientedBox::new(pose, size.coords / 2.0).map_err(|e| match e {
-        Error::InvalidArgument { reason, .. } => {
-            Error::invalid(format!("obstacles[{index}].size"), reason)
-        }
-        other => other,
-    })
-}
-
-/// The request's robot fields as both transports carry them (unset = `None` / `false`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RobotFields<'a> {
-    pub camera_to_base: Option<&'a [Real]>,
-    pub joint_state: Option<&'a [Real]>,
-    pub tcp_offset: Option<Real>,
-    pub return_trajectory: bool,
-    pub trajectory_rate_hz: Option<Real>,
-}
-
-/// The request's robot from its optional wire fields (unset keeps the SPEC default); range
-/// checks are [`core::RobotRequest::validate`]'s.
-pub fn robot(fields: RobotFields<'_>) -> Result<core::RobotRequest> {
-    let RobotFields {
-        camera_to_base,
-        joint_state,
-        tcp_offset,
-        return_trajectory,
-        trajectory_rate_hz,
-    } = fields;
-    let mut robot = core::RobotRequest::default();
-    if let Some(m) = camera_to_base {
-        robot.camera_to_base = pose("robot.camera_to_base", m)?;
-    }
-    if let Some(q) = joint_state {
-        robot.joint_state = exactly::<6>("robot.joint_state", q)?;
-    }
-    robot.tcp_offset = tcp_offset;
-    robot.trajectory_rate_hz = match (return_trajectory, trajectory_rate_hz) {
-        (true, rate) => Some(rate.unwrap_or(DEFAULT_RETURNED_RATE_HZ)),
-        (false, None) => None,
-        (false, Some(rate)) => {
-            return Err(Error::invalid(
-                "robot.trajectory_rate_hz",
-                format!("{rate} Hz given without robot.return_trajectory = true"),
-            ));
-        }
-    };
-    Ok(robot)
-}
-
-/// The workspace crop box.
-pub fn aabb(min: &[Real], max: &[Real]) -> Result<Aabb> {
-    Aabb::new(point("workspace.min", min)?, point("workspace.max", max)?)
-}
-
-/// A plane n·p + d = 0 from its normal (3 numbers) and offset.
-pub fn plane(field: &str, normal: &[Real], d: Real) -> Result<Plane> {
-    let normal = point(&format!("{field}.normal"), normal)?;
-    Plane::new(Vector::from(normal.coords), d)
-}
-
 impl From<&core::PlanResponse> for pb::PlanResponse {
     fn from(value: &core::PlanResponse) -> Self {
         let core::PlanResponse {
@@ -302,21 +179,7 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
             rejected_grasps,
         } = value;
         let (task_frame, object_pose, registration, no_task_frame_reason) =
-            crate::convert_task::report_out(task.as_ref());
-        let core::CloudStats {
-            input_points,
-            dropped_non_finite,
-            after_crop,
-            table_inliers,
-            after_voxel,
-            points_used,
-        } = *cloud;
-        let core::ModelInfo {
-            name,
-            version,
-            params,
-            fallback,
-        } = model;
+            super::task::report_out(task.as_ref());
         pb::PlanResponse {
             grasps: grasps.iter().map(pb::Grasp::from).collect(),
             rejected: RejectReason::ALL
@@ -324,39 +187,81 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
                 .map(|r| (r.as_str().to_owned(), rejected.get(*r) as u64))
                 .collect(),
             candidates: *candidates as u64,
-            cloud: Some(pb::CloudStats {
-                input_points: input_points as u64,
-                dropped_non_finite: dropped_non_finite as u64,
-                after_crop: after_crop as u64,
-                table_inliers: table_inliers as u64,
-                after_voxel: after_voxel as u64,
-                points_used: points_used as u64,
-            }),
+            cloud: Some(pb::CloudStats::from(cloud)),
             table: table.as_ref().map(|p| pb::Plane {
                 normal: p.normal.iter().copied().collect(),
                 d: p.d,
             }),
-            timings_ms: timings
-                .iter()
-                .map(|(stage, ms)| pb::StageTiming {
-                    stage: stage.to_owned(),
-                    ms,
-                })
-                .collect(),
-            model: Some(pb::ModelInfo {
-                name: name.clone(),
-                version: version.clone(),
-                params: *params,
-                fallback: *fallback,
-            }),
+            timings_ms: super::stage_timings(timings),
+            model: Some(pb::ModelInfo::from(model)),
             task_frame,
             object_pose,
             registration,
             no_task_frame_reason,
             rejected_grasps: rejected_grasps
                 .iter()
-                .map(crate::convert_task::rejected_out)
+                .map(super::task::rejected_out)
                 .collect(),
+        }
+    }
+}
+
+/// Also the REST shape's source (the two carry the same numbers).
+impl From<&core::CloudStats> for pb::CloudStats {
+    fn from(value: &core::CloudStats) -> Self {
+        let core::CloudStats {
+            input_points,
+            dropped_non_finite,
+            after_crop,
+            table_inliers,
+            after_voxel,
+            points_used,
+        } = *value;
+        pb::CloudStats {
+            input_points: input_points as u64,
+            dropped_non_finite: dropped_non_finite as u64,
+            after_crop: after_crop as u64,
+            table_inliers: table_inliers as u64,
+            after_voxel: after_voxel as u64,
+            points_used: points_used as u64,
+        }
+    }
+}
+
+/// Also the REST shape's source.
+impl From<&core::ModelInfo> for pb::ModelInfo {
+    fn from(value: &core::ModelInfo) -> Self {
+        let core::ModelInfo {
+            name,
+            version,
+            params,
+            fallback,
+        } = value;
+        pb::ModelInfo {
+            name: name.clone(),
+            version: version.clone(),
+            params: *params,
+            fallback: *fallback,
+        }
+    }
+}
+
+/// Also the REST shape's source.
+impl From<&SampledSegment> for pb::TrajectorySegment {
+    fn from(value: &SampledSegment) -> Self {
+        let SampledSegment {
+            kind,
+            first,
+            last,
+            start_s,
+            end_s,
+        } = *value;
+        pb::TrajectorySegment {
+            kind: kind.as_str().to_owned(),
+            start_s,
+            end_s,
+            first_sample: first as u32,
+            last_sample: last as u32,
         }
     }
 }
@@ -398,7 +303,7 @@ impl From<&core::PlannedGrasp> for pb::Grasp {
             duration_s,
             peak_torque_nm,
             trajectory,
-            task: task.as_ref().map(crate::convert_task::assessment_out),
+            task: task.as_ref().map(super::task::assessment_out),
         }
     }
 }
@@ -417,28 +322,11 @@ impl From<&SampledTrajectory> for pb::Trajectory {
             times_s: times_s.clone(),
             positions: positions.iter().flatten().copied().collect(),
             velocities: velocities.iter().flatten().copied().collect(),
-            segments: segments
-                .iter()
-                .map(
-                    |&SampledSegment {
-                         kind,
-                         first,
-                         last,
-                         start_s,
-                         end_s,
-                     }| pb::TrajectorySegment {
-                        kind: kind.as_str().to_owned(),
-                        start_s,
-                        end_s,
-                        first_sample: first as u32,
-                        last_sample: last as u32,
-                    },
-                )
-                .collect(),
+            segments: segments.iter().map(pb::TrajectorySegment::from).collect(),
         }
     }
 }
 
 #[cfg(test)]
-#[path = "convert_tests.rs"]
+#[path = "plan_tests.rs"]
 mod tests;

@@ -1,14 +1,12 @@
-//! REST wire types of `/plan`'s task (issue 7): the request's `task` object, and the response's
-//! `task_frame`, `registration`, per-grasp `task` and `rejected_grasps`; converted at the edge
-//! through the same helpers as gRPC (`grasp_proto::convert_task`).
+//! The REST shapes of `/plan`'s task: the request's `task` object, and the response's
+//! `task_frame`, `registration`, per-grasp `task` and `rejected_grasps`.
 
+use grasp_core::Result;
 use grasp_core::constraints::task::TaskAssessment;
 use grasp_core::math::{Point, Vector, pose_to_row_major};
 use grasp_core::pipeline::{
     ObjectRegistration, RejectedGrasp as CoreRejected, TaskKind, TaskParams, TaskReport, task_frame,
 };
-use grasp_core::{Error, Result};
-use grasp_proto::pb;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -200,18 +198,7 @@ pub fn task_fields(report: Option<&TaskReport>) -> TaskFields {
 
 impl From<&TaskAssessment> for GraspTask {
     fn from(a: &TaskAssessment) -> Self {
-        let pb::TaskAssessment {
-            force_angle_deg,
-            lever_arm_m,
-            torque_nm,
-            feasibility,
-        } = grasp_proto::convert_task::assessment_out(a);
-        GraspTask {
-            force_angle_deg,
-            lever_arm_m,
-            torque_nm,
-            feasibility,
-        }
+        GraspTask::from(crate::proto::task::assessment_out(a))
     }
 }
 
@@ -224,93 +211,4 @@ impl From<&CoreRejected> for RejectedGrasp {
             reason: r.reason.as_str().to_owned(),
         }
     }
-}
-
-fn array<const N: usize>(field: &str, v: Vec<f64>) -> Result<[f64; N]> {
-    let n = v.len();
-    v.try_into()
-        .map_err(|_| Error::invalid(field, format!("needs {N} numbers, got {n}")))
-}
-
-/// The gRPC task fields in the REST shape (the CLI prints both transports alike).
-pub fn task_fields_from_pb(
-    task_frame: Option<pb::PlanTaskFrame>,
-    object_pose: Vec<f64>,
-    registration: Option<pb::PlanRegistration>,
-    no_task_frame_reason: String,
-) -> Result<TaskFields> {
-    let task_frame = match task_frame {
-        Some(pb::PlanTaskFrame { frame, source }) => {
-            let pb::TaskFrame {
-                origin,
-                rotation_axis,
-                force_direction,
-            } = frame.ok_or_else(|| Error::invalid("task_frame.frame", "is missing"))?;
-            Some(PlanTaskFrame {
-                origin: array("task_frame.origin", origin)?,
-                force_direction: array("task_frame.force_direction", force_direction)?,
-                rotation_axis: if rotation_axis.is_empty() {
-                    None
-                } else {
-                    Some(array("task_frame.rotation_axis", rotation_axis)?)
-                },
-                source,
-            })
-        }
-        None => None,
-    };
-    Ok(TaskFields {
-        task_frame,
-        object_pose: if object_pose.is_empty() {
-            None
-        } else {
-            Some(array("object_pose", object_pose)?)
-        },
-        registration: registration.map(
-            |pb::PlanRegistration {
-                 model_id,
-                 fitness,
-                 rmse,
-                 iterations,
-                 converged,
-             }| PlanRegistration {
-                model_id,
-                fitness,
-                rmse,
-                iterations,
-                converged,
-            },
-        ),
-        no_task_frame_reason: (!no_task_frame_reason.is_empty()).then_some(no_task_frame_reason),
-    })
-}
-
-pub fn grasp_task_from_pb(t: pb::TaskAssessment) -> GraspTask {
-    let pb::TaskAssessment {
-        force_angle_deg,
-        lever_arm_m,
-        torque_nm,
-        feasibility,
-    } = t;
-    GraspTask {
-        force_angle_deg,
-        lever_arm_m,
-        torque_nm,
-        feasibility,
-    }
-}
-
-pub fn rejected_from_pb(r: pb::RejectedGrasp) -> Result<RejectedGrasp> {
-    let pb::RejectedGrasp {
-        pose,
-        width,
-        score,
-        reason,
-    } = r;
-    Ok(RejectedGrasp {
-        pose: array("rejected_grasps.pose", pose)?,
-        width,
-        score,
-        reason,
-    })
 }

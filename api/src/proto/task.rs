@@ -1,6 +1,6 @@
-//! The task fields of `Plan` (issue 7): the request's task (kind, eq. 2.13 parameters, explicit
-//! frame) into the core's [`TaskKind`] and [`TaskParams`], and the response's task frame,
-//! registration, per-grasp assessments and rejected candidates out. Shared with the REST DTOs.
+//! The task fields of `Plan`: the request's task (kind, eq. 2.13 parameters, explicit frame)
+//! into the core's [`TaskKind`] and [`TaskParams`], and the response's task frame, registration,
+//! per-grasp assessments and rejected candidates out.
 
 use grasp_core::Result;
 use grasp_core::constraints::task::TaskAssessment;
@@ -10,7 +10,8 @@ use grasp_core::pipeline::{
 };
 use grasp_core::scene::TaskFrame;
 
-use crate::convert::{point, task_kind};
+use super::plan::task_kind;
+use crate::fields::point;
 use crate::pb;
 
 /// The request's task: `None` is `pick` with no parameters.

@@ -1,24 +1,21 @@
 //! `Register` conversions: wire request → core request, core response → wire response (the
-//! same validation as the REST DTOs, through the shared helpers of [`crate::convert`]).
+//! same validation as the REST shapes, through the shared helpers of [`crate::fields`]).
 
 use grasp_core::cloud::io::CloudInput;
 use grasp_core::math::{Point, Real, Vector, pose_to_row_major};
 use grasp_core::registration::{ModelSource, RegisterRequest, RegisterResponse, TableChoice};
 use grasp_core::{Error, Result};
 
-use crate::convert::{plane, pose};
+use crate::fields::{plane, pose};
 use crate::pb;
 
-/// x, y, z triples of a packed f32 array, as points or vectors; finite values only.
+/// x, y, z triples of a packed f32 array (finiteness is [`ModelSource::inline_cloud`]'s check).
 fn triples(field: &str, xyz: &[f32]) -> Result<Vec<[Real; 3]>> {
     if !xyz.len().is_multiple_of(3) {
         return Err(Error::invalid(
             field,
             format!("needs a multiple of 3 numbers, got {}", xyz.len()),
         ));
-    }
-    if let Some(bad) = xyz.iter().find(|v| !v.is_finite()) {
-        return Err(Error::invalid(field, format!("must be finite, got {bad}")));
     }
     Ok(xyz
         .chunks_exact(3)
@@ -28,31 +25,26 @@ fn triples(field: &str, xyz: &[f32]) -> Result<Vec<[Real; 3]>> {
 
 /// An inline model from packed points and (optionally) as many packed normals.
 pub fn model_cloud(xyz: &[f32], normals: &[f32]) -> Result<ModelSource> {
-    let points: Vec<Point> = triples("model_cloud.xyz", xyz)?
-        .into_iter()
-        .map(|[x, y, z]| Point::new(x, y, z))
-        .collect();
-    let normals = if normals.is_empty() {
-        None
-    } else {
-        if normals.len() != xyz.len() {
-            return Err(Error::invalid(
-                "model_cloud.normals",
-                format!(
-                    "needs one normal per point ({} numbers), got {}",
-                    xyz.len(),
-                    normals.len()
-                ),
-            ));
-        }
-        Some(
-            triples("model_cloud.normals", normals)?
-                .into_iter()
-                .map(|[x, y, z]| Vector::new(x, y, z))
-                .collect(),
-        )
-    };
-    Ok(ModelSource::Cloud { points, normals })
+    if !normals.is_empty() && normals.len() != xyz.len() {
+        return Err(Error::invalid(
+            "model_cloud.normals",
+            format!(
+                "needs one normal per point ({} numbers), got {}",
+                xyz.len(),
+                normals.len()
+            ),
+        ));
+    }
+    ModelSource::inline_cloud(
+        triples("model_cloud.xyz", xyz)?
+            .into_iter()
+            .map(Point::from)
+            .collect(),
+        (!normals.is_empty())
+            .then(|| triples("model_cloud.normals", normals))
+            .transpose()?
+            .map(|n| n.into_iter().map(Vector::from).collect()),
+    )
 }
 
 impl TryFrom<pb::RegisterRequest> for RegisterRequest {
@@ -92,16 +84,12 @@ impl TryFrom<pb::RegisterRequest> for RegisterRequest {
         if let Some(e) = icp_convergence {
             request.icp_convergence = e;
         }
-        request.table = match (table, no_table) {
-            (Some(_), true) => {
-                return Err(Error::invalid("table", "cannot be given with no_table"));
-            }
-            (Some(pb::Plane { normal, d }), false) => {
-                TableChoice::Given(plane("table", &normal, d)?)
-            }
-            (None, true) => TableChoice::None,
-            (None, false) => TableChoice::Estimate,
-        };
+        request.table = TableChoice::from_request(
+            table
+                .map(|pb::Plane { normal, d }| plane("table", &normal, d))
+                .transpose()?,
+            no_table,
+        )?;
         request.upright = !no_upright;
         request.seed = seed;
         Ok(request)
@@ -145,13 +133,7 @@ impl From<&RegisterResponse> for pb::RegisterResponse {
                 force_direction: t.force_direction.iter().copied().collect(),
             }),
             scene_points: *scene_points as u64,
-            timings_ms: timings
-                .iter()
-                .map(|(stage, ms)| pb::StageTiming {
-                    stage: stage.into(),
-                    ms,
-                })
-                .collect(),
+            timings_ms: super::stage_timings(timings),
         }
     }
 }

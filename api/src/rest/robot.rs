@@ -1,11 +1,12 @@
-//! REST wire type of the request's robot (SPEC "API minimum": `robot: {camera_to_base,
-//! joint_state, tcp_offset}`), split from `dto.rs` to keep files short.
+//! The REST shape of the request's robot: `robot: {camera_to_base, joint_state, tcp_offset}` and
+//! the trajectory options.
 
 use grasp_core::Result;
 use grasp_core::pipeline as core;
-use grasp_proto::convert;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
+
+use crate::fields;
 
 /// The UR5 every returned grasp must be reachable by; omitted fields keep the SPEC default.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -43,7 +44,7 @@ impl TryFrom<Robot> for core::RobotRequest {
             return_trajectory,
             trajectory_rate_hz,
         } = value;
-        convert::robot(convert::RobotFields {
+        fields::robot(fields::RobotFields {
             camera_to_base: camera_to_base.as_deref(),
             joint_state: joint_state.as_deref(),
             tcp_offset,

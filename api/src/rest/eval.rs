@@ -1,21 +1,20 @@
-//! REST wire types of `/evaluate` (SPEC "API minimum") and their conversions: JSON → domain
-//! request at the edge, domain response → JSON. Object shapes take the scene file's form
+//! `/evaluate`'s REST shapes and the request's conversion to the domain (the response's is in
+//! `eval_response.rs`). Object shapes take the scene file's form
 //! (`graspd-scene/1`), so the objects of a scene file can be sent as they are.
 
 use grasp_core::eval::{
     self as core, EvalObject as CoreObject, EvalScene as CoreScene, EvalTarget, GroundTruthInput,
     ObjectSource,
 };
-use grasp_core::gripper::GripperOverrides;
 use grasp_core::math::{Point, Vector};
 use grasp_core::scene::ShapeSpec;
 use grasp_core::{Error, Result};
-use grasp_proto::{convert, convert_eval};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::dto::{Cloud, Gripper, Plane};
 use super::ordered::OrderedMap;
+use super::plan::{Cloud, Gripper, Plane};
+use crate::{fields, pb};
 
 /// `/evaluate` request: grasps and exactly one of `scene` (known shapes) or `cloud`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -254,11 +253,11 @@ impl TryFrom<EvaluateRequest> for core::EvaluateRequest {
             .into_iter()
             .enumerate()
             .map(|(i, GraspInput { pose, width, score })| {
-                convert_eval::grasp(&format!("grasps[{i}]"), &pose, width, score)
+                fields::grasp(&format!("grasps[{i}]"), &pose, width, score)
             })
             .collect::<Result<_>>()?;
         let table = table
-            .map(|Plane { normal, d }| convert::plane("table", &normal, d))
+            .map(|Plane { normal, d }| fields::plane("table", &normal, d))
             .transpose()?;
         let target = match (scene, cloud) {
             (Some(scene), None) => {
@@ -296,32 +295,15 @@ impl TryFrom<EvaluateRequest> for core::EvaluateRequest {
                     object,
                 } = g;
                 Ok(GroundTruthInput {
-                    grasp: convert_eval::grasp(&format!("ground_truth[{i}]"), &pose, width, score)?,
+                    grasp: fields::grasp(&format!("ground_truth[{i}]"), &pose, width, score)?,
                     object,
                 })
             })
             .collect::<Result<_>>()?;
-        if let Some(g) = gripper {
-            let Gripper {
-                max_width,
-                finger_thickness,
-                finger_depth,
-                finger_length,
-                finger_tip_z,
-                palm_thickness,
-                mass,
-            } = g;
-            GripperOverrides {
-                max_width,
-                finger_thickness,
-                finger_depth,
-                finger_length,
-                finger_tip_z,
-                palm_thickness,
-                mass,
-            }
-            .apply(&mut request.gripper);
-        }
+        fields::override_gripper(
+            &mut request.gripper,
+            gripper.map(pb::GripperOverrides::from),
+        );
         if let Some(mu) = friction_threshold {
             request.config.friction_threshold = mu;
         }
@@ -338,7 +320,7 @@ fn eval_scene(scene: EvalScene) -> Result<CoreScene> {
             .map(|(i, o)| eval_object(i, o))
             .collect::<Result<_>>()?,
         table: table
-            .map(|Plane { normal, d }| convert::plane("scene.table", &normal, d))
+            .map(|Plane { normal, d }| fields::plane("scene.table", &normal, d))
             .transpose()?,
     })
 }
@@ -411,12 +393,12 @@ fn eval_object(index: usize, value: EvalObject) -> Result<CoreObject> {
     };
     Ok(CoreObject {
         source,
-        pose: convert::pose(&format!("{field}.pose"), &pose)?,
+        pose: fields::pose(&format!("{field}.pose"), &pose)?,
         label,
         name,
     })
 }
 
 #[cfg(test)]
-#[path = "dto_eval_tests.rs"]
+#[path = "eval_tests.rs"]
 mod tests;

@@ -1,7 +1,7 @@
 use grasp_core::ErrorKind;
 use grasp_core::geometry::OrientedBox;
 use grasp_core::grasp::Grasp;
-use grasp_core::math::{Rotation, na};
+use grasp_core::math::{Pose, Rotation, Vector, na};
 use proptest::prelude::*;
 
 use super::*;
@@ -212,7 +212,7 @@ proptest! {
             Rotation::from_euler_angles(e[0], e[1], e[2]),
         );
         let g = pb::Grasp::from(&planned(pose));
-        let back = super::pose("pose", &g.pose).unwrap();
+        let back = crate::fields::pose("pose", &g.pose).unwrap();
         prop_assert!((back.to_homogeneous() - pose.to_homogeneous()).abs().max() < 1e-12);
         prop_assert_eq!(g.position.as_slice(), &t[..]);
         let q = Rotation::from_quaternion(na::Quaternion::new(

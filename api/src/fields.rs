@@ -1,0 +1,155 @@
+//! Field parsers both transports share: the REST shapes and the `grasp.v1` messages carry
+//! poses, points, planes, obstacles, the robot and the gripper overrides as the same numbers, and
+//! each becomes a domain value (or an InvalidArgument naming the field) here.
+
+use grasp_core::geometry::{Aabb, OrientedBox, Plane};
+use grasp_core::grasp::Grasp;
+use grasp_core::gripper::{GripperGeometry, GripperOverrides};
+use grasp_core::math::{Point, Pose, Real, Vector, pose_from_row_major};
+use grasp_core::pipeline as core;
+use grasp_core::robot::DEFAULT_RETURNED_RATE_HZ;
+use grasp_core::scene::{Obstacle, TABLE_LABEL};
+use grasp_core::{Error, Result};
+
+use crate::pb;
+
+same_fields! {
+    {
+        max_width,
+        finger_thickness,
+        finger_depth,
+        finger_length,
+        finger_tip_z,
+        palm_thickness,
+        mass,
+    }
+    crate::rest::Gripper => pb::GripperOverrides,
+    pb::GripperOverrides => GripperOverrides,
+}
+
+/// The request's gripper: the default geometry with the fields the request sets replaced
+/// (ranges are [`GripperGeometry::validate`]'s). REST's `gripper` reaches it as its gRPC form.
+pub fn override_gripper(gripper: &mut GripperGeometry, overrides: Option<pb::GripperOverrides>) {
+    if let Some(o) = overrides {
+        GripperOverrides::from(o).apply(gripper);
+    }
+}
+
+fn exactly<const N: usize>(field: &str, values: &[Real]) -> Result<[Real; N]> {
+    values
+        .try_into()
+        .map_err(|_| Error::invalid(field, format!("needs {N} numbers, got {}", values.len())))
+}
+
+/// A rigid pose from 16 row-major numbers.
+pub fn pose(field: &str, values: &[Real]) -> Result<Pose> {
+    let m = exactly::<16>(field, values)?;
+    pose_from_row_major(&m).ok_or_else(|| {
+        Error::invalid(
+            field,
+            format!(
+                "not a rigid transform (rotation block must be orthonormal with determinant +1 \
+                 and the last row 0 0 0 1, to within {}): {m:?}",
+                grasp_core::math::RIGID_TOLERANCE
+            ),
+        )
+    })
+}
+
+/// A finite point from 3 numbers.
+pub fn point(field: &str, values: &[Real]) -> Result<Point> {
+    let [x, y, z] = exactly::<3>(field, values)?;
+    if ![x, y, z].iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid(
+            field,
+            format!("must be finite, got {values:?}"),
+        ));
+    }
+    Ok(Point::new(x, y, z))
+}
+
+/// Obstacle `index`: its center pose (16 numbers) and full edge lengths (3 numbers, m).
+pub fn obstacle(index: usize, pose_values: &[Real], size: &[Real]) -> Result<OrientedBox> {
+    let pose = pose(&format!("obstacles[{index}].pose"), pose_values)?;
+    let size = point(&format!("obstacles[{index}].size"), size)?;
+    OrientedBox::new(pose, size.coords / 2.0).map_err(|e| match e {
+        Error::InvalidArgument { reason, .. } => {
+            Error::invalid(format!("obstacles[{index}].size"), reason)
+        }
+        other => other,
+    })
+}
+
+/// The request's robot fields as both transports carry them (unset = `None` / `false`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RobotFields<'a> {
+    pub camera_to_base: Option<&'a [Real]>,
+    pub joint_state: Option<&'a [Real]>,
+    pub tcp_offset: Option<Real>,
+    pub return_trajectory: bool,
+    pub trajectory_rate_hz: Option<Real>,
+}
+
+/// The request's robot from its optional wire fields (unset keeps the default); range
+/// checks are [`core::RobotRequest::validate`]'s.
+pub fn robot(fields: RobotFields<'_>) -> Result<core::RobotRequest> {
+    let RobotFields {
+        camera_to_base,
+        joint_state,
+        tcp_offset,
+        return_trajectory,
+        trajectory_rate_hz,
+    } = fields;
+    let mut robot = core::RobotRequest::default();
+    if let Some(m) = camera_to_base {
+        robot.camera_to_base = pose("robot.camera_to_base", m)?;
+    }
+    if let Some(q) = joint_state {
+        robot.joint_state = exactly::<6>("robot.joint_state", q)?;
+    }
+    robot.tcp_offset = tcp_offset;
+    robot.trajectory_rate_hz = match (return_trajectory, trajectory_rate_hz) {
+        (true, rate) => Some(rate.unwrap_or(DEFAULT_RETURNED_RATE_HZ)),
+        (false, None) => None,
+        (false, Some(rate)) => {
+            return Err(Error::invalid(
+                "robot.trajectory_rate_hz",
+                format!("{rate} Hz given without robot.return_trajectory = true"),
+            ));
+        }
+    };
+    Ok(robot)
+}
+
+/// The workspace crop box.
+pub fn aabb(min: &[Real], max: &[Real]) -> Result<Aabb> {
+    Aabb::new(point("workspace.min", min)?, point("workspace.max", max)?)
+}
+
+/// A plane n·p + d = 0 from its normal (3 numbers) and offset.
+pub fn plane(field: &str, normal: &[Real], d: Real) -> Result<Plane> {
+    let normal = point(&format!("{field}.normal"), normal)?;
+    Plane::new(Vector::from(normal.coords), d)
+}
+
+/// A grasp from its pose (16 row-major numbers), width and score; ranges are the core's checks.
+pub fn grasp(field: &str, pose_values: &[Real], width: Real, score: Real) -> Result<Grasp> {
+    Ok(Grasp {
+        pose: pose(&format!("{field}.pose"), pose_values)?,
+        width,
+        score,
+    })
+}
+
+/// The label the API reports for what a collision hit (0 is the table).
+pub fn obstacle_label(o: &Obstacle) -> u32 {
+    match o {
+        Obstacle::Table => TABLE_LABEL,
+        Obstacle::Object(l) => *l,
+    }
+}
+
+/// A friction coefficient or k as a map key: the shortest decimal that parses back to it.
+pub fn key(v: impl std::fmt::Display) -> String {
+    v.to_string()
+}
