@@ -13,6 +13,7 @@ mod handlers;
 mod handlers_register;
 pub mod openapi;
 pub mod ordered;
+pub mod viewer;
 
 use std::time::Instant;
 
@@ -54,6 +55,7 @@ pub fn router(state: AppState) -> Router {
         .route("/readyz", get(handlers::readyz))
         .route("/metrics", get(handlers::metrics))
         .route("/openapi.yaml", get(handlers::openapi))
+        .merge(viewer::routes())
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(state.clone(), observe))
         .with_state(state)
