@@ -46,7 +46,10 @@ async fn viewer_page_loads_its_module_from_the_server() {
 /// The page must work without a network: none of its files names another origin.
 #[test]
 fn viewer_files_name_no_other_origin() {
-    for asset in ASSETS.iter().filter(|a| a.content_type.starts_with("text/")) {
+    for asset in ASSETS
+        .iter()
+        .filter(|a| a.content_type.starts_with("text/"))
+    {
         let text = std::str::from_utf8(asset.body).expect("text asset is UTF-8");
         for scheme in ["http://", "https://"] {
             assert!(!text.contains(scheme), "{} names {scheme}", asset.path);
