@@ -186,7 +186,7 @@ def run(args):
         wait_idle(page)
         check(page.input_value("#task") == "door_handle", "the task did not follow the example")
         plan(page, "planning the door handle")
-        task_info = page.text_content("#task-info")
+        task_info = page.inner_text("#task-info")
         check("task frame" in task_info, f"no task summary: {task_info}")
         page.click("#register")
         wait_idle(page)
