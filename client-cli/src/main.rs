@@ -6,6 +6,7 @@
 
 mod bench;
 mod evaluate;
+mod load;
 mod output;
 mod quality;
 mod transport;
@@ -75,6 +76,10 @@ enum BenchCommand {
     /// truth, and write the quality report (Table 1, Fig. 8, Fig. 10, Table 2) with plots. The
     /// server needs the set's YCB meshes: `graspd --ycb-dir DIR`.
     Quality(quality::QualityArgs),
+    /// Closed-loop load on `/plan` (or gRPC `Plan`): `--concurrency` requests in flight for
+    /// `--duration` or `--requests`, reporting throughput, status counts and latency
+    /// percentiles.
+    Load(load::LoadArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -123,6 +128,7 @@ async fn main() -> ExitCode {
     let output = match cli.command {
         Command::Bench(BenchCommand::Latency(args)) => bench::run(&args).await,
         Command::Bench(BenchCommand::Quality(args)) => quality::run(&args).await,
+        Command::Bench(BenchCommand::Load(args)) => load::run(&args).await,
         Command::Evaluate(args) => evaluate::run(&args)
             .await
             .and_then(|r| render(args.json, &r, evaluate::report)),

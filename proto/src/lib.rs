@@ -20,6 +20,8 @@ pub mod convert;
 #[cfg(feature = "convert")]
 pub mod convert_eval;
 #[cfg(feature = "convert")]
+pub mod convert_plan_request;
+#[cfg(feature = "convert")]
 pub mod convert_register;
 #[cfg(feature = "convert")]
 pub mod convert_task;

@@ -33,6 +33,12 @@ pub struct Config {
     /// Longest a plan may take, in seconds (504 / DEADLINE_EXCEEDED after it).
     #[arg(long, env = "GRASPD_REQUEST_TIMEOUT", default_value = "30", value_parser = parse_seconds)]
     pub request_timeout: Duration,
+    /// After SIGTERM/SIGINT, keep serving this long, in seconds, with `/readyz` and gRPC
+    /// health already NOT_SERVING, before the listeners close: a load balancer or endpoint
+    /// controller that polls readiness stops sending new requests first, so none is refused.
+    /// Default 0: close at once.
+    #[arg(long, env = "GRASPD_SHUTDOWN_DELAY", default_value = "0", value_parser = parse_seconds)]
+    pub shutdown_delay: Duration,
     /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds.
     #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = parse_seconds)]
     pub shutdown_grace: Duration,
@@ -80,6 +86,7 @@ impl Config {
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_concurrent_plans: default_concurrency(),
             request_timeout: Duration::from_secs(30),
+            shutdown_delay: Duration::ZERO,
             shutdown_grace: Duration::from_secs(10),
             // The repository's object models, wherever the test runs from.
             objects_dir: Some(PathBuf::from(concat!(
@@ -151,12 +158,21 @@ mod tests {
             "2.5",
             "--log-format",
             "json",
+            "--shutdown-delay",
+            "5",
         ])
         .unwrap();
         assert_eq!(c.http_addr.port(), 9000);
         assert_eq!(c.grpc_addr.port(), 9001);
         assert_eq!(c.request_timeout, Duration::from_millis(2500));
         assert_eq!(c.log_format, LogFormat::Json);
+        assert_eq!(c.shutdown_delay, Duration::from_secs(5));
+        let defaults = Config::try_parse_from(["graspd"]).unwrap();
+        assert_eq!(
+            defaults.shutdown_delay,
+            Duration::ZERO,
+            "closes at once by default"
+        );
         assert!(Config::try_parse_from(["graspd", "--request-timeout", "-1"]).is_err());
         assert!(Config::try_parse_from(["graspd", "--log-format", "xml"]).is_err());
         let c = Config::try_parse_from(["graspd", "--objects-dir", "/nonexistent"]).unwrap();

@@ -28,7 +28,8 @@ use crate::metrics::Metrics;
 use crate::service::GraspService;
 
 /// Runs both servers until `shutdown` resolves, then: readiness and gRPC health go NOT_SERVING,
-/// both servers stop accepting and drain in-flight requests for at most `config.shutdown_grace`.
+/// both keep serving for `config.shutdown_delay`, then stop accepting and drain in-flight
+/// requests for at most `config.shutdown_grace`.
 /// Returns early with an error if either server fails.
 pub async fn serve(
     config: Config,
@@ -113,14 +114,24 @@ pub async fn serve(
     };
     service.set_ready(false);
     set_health(&health, ServingStatus::NotServing).await;
-    let _ = stop_tx.send(true);
     if let Some((which, result)) = early {
+        let _ = stop_tx.send(true);
         http.abort();
         grpc.abort();
         return result
             .and_then(|()| Err(anyhow::anyhow!("server stopped unexpectedly")))
             .with_context(|| format!("the {which} server"));
     }
+    // Readiness is already down: whoever routes by it stops sending while both servers still
+    // answer, so the requests routed meanwhile are served instead of refused at a closed port.
+    if !config.shutdown_delay.is_zero() {
+        tracing::info!(
+            delay_s = config.shutdown_delay.as_secs_f64(),
+            "shutting down: not ready, still serving"
+        );
+        tokio::time::sleep(config.shutdown_delay).await;
+    }
+    let _ = stop_tx.send(true);
     tracing::info!(
         grace_s = config.shutdown_grace.as_secs_f64(),
         "shutting down: draining"

@@ -1,0 +1,235 @@
+//! `grasp-cli bench load`: a closed-loop load generator. `--concurrency` workers each send the
+//! next request as soon as their previous one is answered, for `--duration` or until
+//! `--requests` have been sent, over REST or gRPC; the report gives the throughput, the count of
+//! each status and the latency percentiles of the successful requests.
+
+mod report;
+mod target;
+
+use std::io::IsTerminal as _;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use report::{Recorder, Report, RunInfo};
+use target::Target;
+
+/// Used when neither `--duration` nor `--requests` is given.
+const DEFAULT_DURATION: Duration = Duration::from_secs(10);
+
+#[derive(Debug, clap::Args)]
+pub struct LoadArgs {
+    /// A `/plan` request body (REST JSON; over gRPC the same request is sent as a
+    /// `PlanRequest`). Default: `{}`, which needs --cloud.
+    #[arg(long)]
+    pub request: Option<PathBuf>,
+    /// A cloud file (.ply, .pcd, .json) that becomes the request's `cloud`.
+    #[arg(long)]
+    pub cloud: Option<PathBuf>,
+    /// Requests in flight at once (closed loop: one per worker).
+    #[arg(long, default_value_t = 1)]
+    pub concurrency: usize,
+    /// Run this long, in seconds (default 10 when --requests is not given); requests in flight
+    /// at the end are waited for and counted.
+    #[arg(long, value_parser = parse_seconds, conflicts_with = "requests")]
+    pub duration: Option<Duration>,
+    /// Send this many requests in all.
+    #[arg(long)]
+    pub requests: Option<u64>,
+    /// Longest one request may take, in seconds; slower ones count as `timeout` (REST) or
+    /// `CANCELLED`/`DEADLINE_EXCEEDED` (gRPC).
+    #[arg(long, value_parser = parse_seconds, default_value = "60")]
+    pub timeout: Duration,
+    /// Server URL (default http://127.0.0.1:8080, or http://127.0.0.1:50051 with --grpc).
+    #[arg(long)]
+    pub server: Option<String>,
+    /// Use gRPC instead of REST.
+    #[arg(long)]
+    pub grpc: bool,
+    /// Print the report as JSON (and no progress bar).
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the JSON report to this file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// When a run stops.
+#[derive(Debug, Clone, Copy)]
+enum Limit {
+    Until(Instant),
+    Requests(u64),
+}
+
+/// Runs the load and returns the report (JSON with --json, else text).
+pub async fn run(args: &LoadArgs) -> Result<String> {
+    if args.concurrency == 0 {
+        bail!("--concurrency must be at least 1");
+    }
+    if args.requests == Some(0) {
+        bail!("--requests must be at least 1");
+    }
+    if args.request.is_none() && args.cloud.is_none() {
+        bail!("give a --request file, a --cloud file, or both");
+    }
+    let body = target::plan_request(args.request.as_deref(), args.cloud.as_deref())?;
+    let (transport, default_server) = if args.grpc {
+        ("grpc", "http://127.0.0.1:50051")
+    } else {
+        ("rest", "http://127.0.0.1:8080")
+    };
+    let server = args.server.as_deref().unwrap_or(default_server);
+    let target = if args.grpc {
+        Target::grpc(server, &body, args.timeout)?
+    } else {
+        Target::rest(server, &body, args.timeout)?
+    };
+    let duration = match args.requests {
+        Some(_) => None,
+        None => Some(args.duration.unwrap_or(DEFAULT_DURATION)),
+    };
+    let run = RunInfo {
+        transport,
+        server: server.to_owned(),
+        request: describe_request(args),
+        concurrency: args.concurrency,
+        duration_s: duration.map(|d| d.as_secs_f64()),
+        max_requests: args.requests,
+    };
+
+    let progress = progress_bar(args, duration);
+    let started = Instant::now();
+    let limit = match (args.requests, duration) {
+        (Some(n), _) => Limit::Requests(n),
+        (None, Some(d)) => Limit::Until(started + d),
+        (None, None) => unreachable!("a duration is chosen when no request count is"),
+    };
+    let recorder = Arc::new(Mutex::new(Recorder::default()));
+    let sent = Arc::new(AtomicU64::new(0));
+    let mut workers = tokio::task::JoinSet::new();
+    for _ in 0..args.concurrency {
+        let mut connection = target.connect()?;
+        let recorder = Arc::clone(&recorder);
+        let sent = Arc::clone(&sent);
+        let progress = progress.clone();
+        workers.spawn(async move {
+            while may_send(limit, &sent) {
+                let start = Instant::now();
+                let outcome = connection.send().await;
+                let latency = start.elapsed();
+                let (ok, failed) = {
+                    let mut r = recorder.lock().expect("no worker panics holding the lock");
+                    r.record(latency, outcome);
+                    (r.ok(), r.failed())
+                };
+                match limit {
+                    Limit::Requests(_) => progress.inc(1),
+                    Limit::Until(_) => progress.set_position(started.elapsed().as_millis() as u64),
+                }
+                progress.set_message(format!("ok {ok}, failed {failed}"));
+            }
+        });
+    }
+    while let Some(result) = workers.join_next().await {
+        result.context("a load worker")?;
+    }
+    let elapsed = started.elapsed();
+    progress.finish_and_clear();
+
+    let report = recorder
+        .lock()
+        .expect("the workers are done")
+        .report(run, elapsed);
+    write_report(args, &report)
+}
+
+/// Claims the next request of a run, or says the run is over.
+fn may_send(limit: Limit, sent: &AtomicU64) -> bool {
+    match limit {
+        Limit::Until(end) => Instant::now() < end,
+        Limit::Requests(n) => sent.fetch_add(1, Ordering::Relaxed) < n,
+    }
+}
+
+fn describe_request(args: &LoadArgs) -> String {
+    let name = |p: &Option<PathBuf>| p.as_ref().map(|p| p.display().to_string());
+    match (name(&args.request), name(&args.cloud)) {
+        (Some(r), Some(c)) => format!("{r} with cloud {c}"),
+        (Some(r), None) => r,
+        (None, Some(c)) => format!("cloud {c}"),
+        (None, None) => String::new(),
+    }
+}
+
+/// A bar on a terminal's stderr (requests sent, or milliseconds of the duration); hidden with
+/// --json or when stderr is not a terminal, so reports stay clean in pipes and logs.
+fn progress_bar(args: &LoadArgs, duration: Option<Duration>) -> ProgressBar {
+    if args.json || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let (length, unit) = match (args.requests, duration) {
+        (Some(n), _) => (n, "{pos}/{len} requests"),
+        (None, Some(d)) => (d.as_millis() as u64, "{elapsed}/{duration_s}"),
+        (None, None) => (0, ""),
+    };
+    let template = format!("{{bar:30}} {unit} {{msg}}");
+    let template = match duration {
+        Some(d) => template.replace("{duration_s}", &format!("{}s", d.as_secs())),
+        None => template,
+    };
+    let bar = ProgressBar::new(length);
+    if let Ok(style) = ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn write_report(args: &LoadArgs, report: &Report) -> Result<String> {
+    let json = serde_json::to_string_pretty(report)? + "\n";
+    if let Some(path) = &args.out {
+        std::fs::write(path, &json).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(if args.json { json } else { report.human() })
+}
+
+fn parse_seconds(s: &str) -> Result<Duration, String> {
+    let secs: f64 = s
+        .parse()
+        .map_err(|e| format!("`{s}` is not a number of seconds: {e}"))?;
+    Duration::try_from_secs_f64(secs).map_err(|e| format!("`{s}` seconds: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_request_count_is_claimed_exactly_once_per_request() {
+        let sent = AtomicU64::new(0);
+        let claimed = (0..10)
+            .filter(|_| may_send(Limit::Requests(4), &sent))
+            .count();
+        assert_eq!(claimed, 4);
+    }
+
+    #[test]
+    fn a_duration_ends_at_its_deadline() {
+        let sent = AtomicU64::new(0);
+        assert!(may_send(
+            Limit::Until(Instant::now() + Duration::from_secs(60)),
+            &sent
+        ));
+        assert!(!may_send(Limit::Until(Instant::now()), &sent));
+    }
+
+    #[test]
+    fn seconds_parse_as_fractions_and_refuse_negatives() {
+        assert_eq!(parse_seconds("2.5"), Ok(Duration::from_millis(2500)));
+        assert!(parse_seconds("-1").is_err());
+        assert!(parse_seconds("soon").is_err());
+    }
+}

@@ -1,0 +1,148 @@
+//! `grasp-cli bench load` against a real graspd started in-process on loopback: a few requests
+//! over each transport, read back from the `--json` report.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Duration;
+
+use serde_json::{Value, json};
+use tokio::net::TcpListener;
+
+struct Urls {
+    http: String,
+    grpc: String,
+}
+
+/// The whole server on OS-chosen loopback ports, ready when this returns.
+async fn start_server() -> Urls {
+    let http = TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let grpc = TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let urls = Urls {
+        http: format!("http://{}", http.local_addr().unwrap()),
+        grpc: format!("http://{}", grpc.local_addr().unwrap()),
+    };
+    let config = grasp_server::Config::local();
+    tokio::spawn(grasp_server::serve(
+        config,
+        http,
+        grpc,
+        std::future::pending(),
+    ));
+    let ready = format!("{}/readyz", urls.http);
+    for _ in 0..500 {
+        if reqwest::get(&ready).await.is_ok_and(|r| r.status() == 200) {
+            return urls;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    panic!("graspd never became ready");
+}
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples")).join(name)
+}
+
+/// Runs `grasp-cli bench load --json ...` and parses its report.
+async fn load(args: Vec<String>) -> Value {
+    tokio::task::spawn_blocking(move || {
+        let output = Command::new(env!("CARGO_BIN_EXE_grasp-cli"))
+            .args(["bench", "load", "--json"])
+            .args(&args)
+            .output()
+            .expect("grasp-cli runs");
+        assert!(
+            output.status.success(),
+            "grasp-cli failed: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        serde_json::from_slice(&output.stdout).expect("the report is JSON")
+    })
+    .await
+    .unwrap()
+}
+
+fn options_file(dir: &std::path::Path, body: &Value) -> String {
+    let path = dir.join("request.json");
+    std::fs::write(&path, body.to_string()).unwrap();
+    path.display().to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn both_transports_report_every_request_and_its_latency() {
+    let urls = start_server().await;
+    let dir = std::env::temp_dir().join(format!("grasp-cli-load-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let request = options_file(&dir, &json!({"planner": "geometric", "max_grasps": 5}));
+    let cloud = example("scene.ply").display().to_string();
+    for (transport, server) in [("rest", &urls.http), ("grpc", &urls.grpc)] {
+        let out = dir.join(format!("{transport}.json"));
+        let mut args = vec![
+            "--request".into(),
+            request.clone(),
+            "--cloud".into(),
+            cloud.clone(),
+            "--requests".into(),
+            "4".into(),
+            "--concurrency".into(),
+            "2".into(),
+            "--server".into(),
+            server.clone(),
+            "--out".into(),
+            out.display().to_string(),
+        ];
+        if transport == "grpc" {
+            args.push("--grpc".into());
+        }
+        let report = load(args).await;
+        let ok_status = if transport == "grpc" { "OK" } else { "200" };
+        assert_eq!(report["run"]["transport"], transport, "{report:#}");
+        assert_eq!(report["requests"], 4, "{report:#}");
+        assert_eq!(report["ok"], 4, "{report:#}");
+        assert_eq!(report["statuses"], json!({ ok_status: 4 }), "{report:#}");
+        let latency = &report["latency_ms"];
+        let (p50, p99, max) = (
+            latency["p50"].as_f64().unwrap(),
+            latency["p99"].as_f64().unwrap(),
+            latency["max"].as_f64().unwrap(),
+        );
+        assert!(0.0 < p50 && p50 <= p99 && p99 <= max, "{latency}");
+        assert!(report["ok_per_s"].as_f64().unwrap() > 0.0, "{report:#}");
+        let written: Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+        assert_eq!(written["ok"], 4, "--out holds the same report");
+    }
+
+    // A run for a duration ends once the requests in flight at its end are answered.
+    let report = load(vec![
+        "--request".into(),
+        request.clone(),
+        "--cloud".into(),
+        cloud.clone(),
+        "--duration".into(),
+        "1".into(),
+        "--server".into(),
+        urls.http.clone(),
+    ])
+    .await;
+    assert!(report["elapsed_s"].as_f64().unwrap() >= 1.0, "{report:#}");
+    assert!(report["ok"].as_u64().unwrap() >= 1, "{report:#}");
+    assert_eq!(report["failed"], 0, "{report:#}");
+
+    // Refusals are counted by status, and the run still reports.
+    let bad = options_file(&dir, &json!({"max_grasps": 0}));
+    let report = load(vec![
+        "--request".into(),
+        bad,
+        "--cloud".into(),
+        cloud.clone(),
+        "--requests".into(),
+        "2".into(),
+        "--server".into(),
+        urls.http.clone(),
+    ])
+    .await;
+    assert_eq!(report["failed"], 2, "{report:#}");
+    assert_eq!(report["statuses"], json!({"400": 2}), "{report:#}");
+    assert_eq!(report["latency_ms"], Value::Null);
+    assert_eq!(report["error_samples"].as_array().unwrap().len(), 1);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,174 @@
+//! The wire form of a domain `/plan` request, for clients that speak gRPC: a request read in the
+//! REST shape (and validated into the core's [`core::PlanRequest`]) becomes the `PlanRequest`
+//! message the server turns back into the same domain request. Every field is sent explicitly,
+//! so the server's defaults cannot differ from the client's; explicit points become f32, the
+//! contract's sensor precision.
+
+use grasp_core::geometry::{Aabb, OrientedBox, Plane};
+use grasp_core::gripper::GripperGeometry;
+use grasp_core::math::pose_to_row_major;
+use grasp_core::pipeline::{self as core, TaskParams};
+
+use crate::convert_eval::pb_cloud;
+use crate::convert_task::frame_out;
+use crate::pb;
+
+impl From<&core::PlanRequest> for pb::PlanRequest {
+    fn from(value: &core::PlanRequest) -> Self {
+        let core::PlanRequest {
+            cloud,
+            task,
+            task_params,
+            max_grasps,
+            planner,
+            num_points,
+            seed,
+            gripper,
+            obstacles,
+            workspace,
+            table,
+            viewpoint,
+            clearance,
+            robot,
+            prefer_low_energy,
+            return_rejected,
+        } = value;
+        let TaskParams {
+            model_id,
+            theta_max_deg,
+            tau_min_nm,
+            applied_force_n,
+            force_axis,
+            frame,
+        } = task_params;
+        let GripperGeometry {
+            max_width,
+            finger_thickness,
+            finger_depth,
+            finger_length,
+            finger_tip_z,
+            palm_thickness,
+            mass,
+        } = *gripper;
+        let core::RobotRequest {
+            camera_to_base,
+            joint_state,
+            tcp_offset,
+            trajectory_rate_hz,
+        } = robot;
+        let vec3 = |v: &[f64]| v.to_vec();
+        pb::PlanRequest {
+            cloud: Some(pb_cloud(cloud)),
+            task: Some(pb::Task {
+                kind: task.as_str().to_owned(),
+                model_id: model_id.clone().unwrap_or_default(),
+                theta_max_deg: *theta_max_deg,
+                tau_min_nm: *tau_min_nm,
+                applied_force_n: *applied_force_n,
+                force_axis: force_axis.map_or_else(String::new, |a| a.as_str().to_owned()),
+                frame: frame.as_ref().map(frame_out),
+            }),
+            // Counts above u32::MAX cannot pass the core's limits; saturating keeps them refused.
+            max_grasps: Some(u32::try_from(*max_grasps).unwrap_or(u32::MAX)),
+            planner: planner.as_str().to_owned(),
+            num_points: Some(u32::try_from(*num_points).unwrap_or(u32::MAX)),
+            seed: *seed,
+            gripper: Some(pb::GripperOverrides {
+                max_width: Some(max_width),
+                finger_thickness: Some(finger_thickness),
+                finger_depth: Some(finger_depth),
+                finger_length: Some(finger_length),
+                finger_tip_z: Some(finger_tip_z),
+                palm_thickness: Some(palm_thickness),
+                mass: Some(mass),
+            }),
+            obstacles: obstacles
+                .iter()
+                .map(|OrientedBox { pose, half_extents }| pb::Box {
+                    pose: pose_to_row_major(pose).to_vec(),
+                    size: (half_extents * 2.0).iter().copied().collect(),
+                })
+                .collect(),
+            workspace: workspace.as_ref().map(|Aabb { min, max }| pb::Aabb {
+                min: vec3(min.coords.as_slice()),
+                max: vec3(max.coords.as_slice()),
+            }),
+            table: table.as_ref().map(|Plane { normal, d }| pb::Plane {
+                normal: vec3(normal.as_slice()),
+                d: *d,
+            }),
+            viewpoint: vec3(viewpoint.coords.as_slice()),
+            clearance: Some(*clearance),
+            robot: Some(pb::RobotRequest {
+                camera_to_base: pose_to_row_major(camera_to_base).to_vec(),
+                joint_state: joint_state.to_vec(),
+                tcp_offset: *tcp_offset,
+                return_trajectory: trajectory_rate_hz.is_some(),
+                trajectory_rate_hz: *trajectory_rate_hz,
+            }),
+            prefer_low_energy: *prefer_low_energy,
+            return_rejected: *return_rejected,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use grasp_core::cloud::io::CloudInput;
+    use grasp_core::constraints::task::ForceAxis;
+    use grasp_core::math::{Point, Pose, Vector};
+    use grasp_core::pipeline::{PlannerKind, TaskKind};
+
+    use super::*;
+
+    fn round_trip(request: &core::PlanRequest) -> core::PlanRequest {
+        core::PlanRequest::try_from(pb::PlanRequest::from(request)).unwrap()
+    }
+
+    #[test]
+    fn a_default_request_survives_the_wire() {
+        let request = core::PlanRequest::new(CloudInput::Ply(b"ply\n".to_vec()));
+        assert_eq!(round_trip(&request), request);
+    }
+
+    #[test]
+    fn every_set_field_survives_the_wire() {
+        // f32-exact coordinates: the contract carries explicit points as f32.
+        let mut request = core::PlanRequest::new(CloudInput::Points(vec![
+            Point::new(0.25, -0.5, 0.75),
+            Point::new(0.125, 0.0, 1.0),
+        ]));
+        request.task = TaskKind::Custom;
+        request.task_params = TaskParams {
+            model_id: Some("door_lever".into()),
+            theta_max_deg: Some(20.0),
+            tau_min_nm: Some(0.5),
+            applied_force_n: Some(10.0),
+            force_axis: Some(ForceAxis::Pads),
+            frame: None,
+        };
+        request.max_grasps = 3;
+        request.planner = PlannerKind::Geometric;
+        request.num_points = 512;
+        request.seed = 42;
+        request.gripper.max_width = 0.07;
+        request.obstacles = vec![
+            OrientedBox::new(
+                Pose::translation(0.1, 0.2, 0.3),
+                Vector::new(0.05, 0.1, 0.2),
+            )
+            .unwrap(),
+        ];
+        request.workspace =
+            Some(Aabb::new(Point::new(-1.0, -1.0, 0.0), Point::new(1.0, 1.0, 2.0)).unwrap());
+        request.table = Some(Plane::new(Vector::new(0.0, 0.0, -1.0), 1.5).unwrap());
+        request.viewpoint = Point::new(0.0, 0.0, -0.5);
+        request.clearance = 0.01;
+        request.robot.joint_state = [0.1, -1.0, 1.0, -1.5, -1.5, 0.0];
+        request.robot.tcp_offset = Some(0.2);
+        request.robot.trajectory_rate_hz = Some(50.0);
+        request.prefer_low_energy = true;
+        request.return_rejected = true;
+        assert_eq!(round_trip(&request), request);
+    }
+}
