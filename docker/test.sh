@@ -25,7 +25,7 @@ if ! docker info >/dev/null 2>&1; then
 fi
 
 project=graspd-test
-export GRASPD_IMAGE=graspd:test GRASPD_LOAD_IMAGE=grasp-load:test
+export GRASPD_IMAGE=graspd:test GRASPD_LOAD_IMAGE=grasp-load:test GRASPD_MAX_CONCURRENT_PLANS=2
 export GRASPD_HTTP_PORT=${GRASPD_HTTP_PORT:-18190} GRASPD_GRPC_PORT=${GRASPD_GRPC_PORT:-50691}
 export GRASPD_REPORT_DIR
 GRASPD_REPORT_DIR=$(mktemp -d)
@@ -50,9 +50,10 @@ wait_healthy "$(replicas)" 180
 lb=$(compose ps -q lb)
 wait_healthy "$lb" 30
 
-# `grasp-cli bench load` in the load image, through nginx; the JSON report on stdout.
+# `grasp-cli bench load` in the load image, through nginx; the JSON report on stdout. No deps:
+# `run` would otherwise start the replicas a test has stopped.
 load() {
-  compose --profile load run --rm -T load bench load --json --server "$@" \
+  compose --profile load run --rm -T --no-deps load bench load --json --server "$@" \
     --request /reports/request.json --cloud examples/scene.ply
 }
 json_field() { python3 -c 'import json, sys; r = json.load(sys.stdin); print(eval(sys.argv[1], {}, {"r": r}))' "$1"; }
@@ -119,10 +120,13 @@ docker start "$victim" >/dev/null
 wait_healthy "$(replicas)" 180
 
 # --- 3. rolling restart under load -----------------------------------------------------------
+# Two requests in flight in all, the admission limit of one replica: with a replica down the
+# others have room for every request, so any failure is the restart's. (nginx retries a REST
+# 503 elsewhere, but gRPC's UNAVAILABLE reaches the client.)
 duration=${GRASPD_TEST_ROLLING_DURATION:-90}
-load http://lb:8080 --concurrency 2 --duration "$duration" >"$GRASPD_REPORT_DIR/rolling-rest.json" &
+load http://lb:8080 --concurrency 1 --duration "$duration" >"$GRASPD_REPORT_DIR/rolling-rest.json" &
 rest_pid=$!
-load http://lb:50051 --grpc --concurrency 2 --duration "$duration" >"$GRASPD_REPORT_DIR/rolling-grpc.json" &
+load http://lb:50051 --grpc --concurrency 1 --duration "$duration" >"$GRASPD_REPORT_DIR/rolling-grpc.json" &
 grpc_pid=$!
 sleep 3
 for id in $(replicas); do
