@@ -7,7 +7,7 @@
 use grasp_core::geometry::{Aabb, OrientedBox, Plane};
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::pose_to_row_major;
-use grasp_core::pipeline::{self as core, TaskParams};
+use grasp_core::pipeline::{self as core, TaskParams, default_camera_to_base};
 
 use crate::convert_eval::pb_cloud;
 use crate::convert_task::frame_out;
@@ -100,7 +100,13 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
             viewpoint: vec3(viewpoint.coords.as_slice()),
             clearance: Some(*clearance),
             robot: Some(pb::RobotRequest {
-                camera_to_base: pose_to_row_major(camera_to_base).to_vec(),
+                // Empty is the default camera exactly: a pose rebuilt from its matrix may differ
+                // from it in the last bits.
+                camera_to_base: if *camera_to_base == default_camera_to_base() {
+                    Vec::new()
+                } else {
+                    pose_to_row_major(camera_to_base).to_vec()
+                },
                 joint_state: joint_state.to_vec(),
                 tcp_offset: *tcp_offset,
                 return_trajectory: trajectory_rate_hz.is_some(),
@@ -123,6 +129,14 @@ mod tests {
 
     fn round_trip(request: &core::PlanRequest) -> core::PlanRequest {
         core::PlanRequest::try_from(pb::PlanRequest::from(request)).unwrap()
+    }
+
+    /// Poses travel as matrices, so a rebuilt rotation is equal to rounding (and may be the
+    /// opposite quaternion of the same rotation).
+    fn assert_same_pose(a: &Pose, b: &Pose) {
+        let d = a.inverse() * b;
+        assert!(d.rotation.angle() < 1e-12, "{a} vs {b}");
+        assert!(d.translation.vector.norm() < 1e-12, "{a} vs {b}");
     }
 
     #[test]
@@ -164,11 +178,19 @@ mod tests {
         request.table = Some(Plane::new(Vector::new(0.0, 0.0, -1.0), 1.5).unwrap());
         request.viewpoint = Point::new(0.0, 0.0, -0.5);
         request.clearance = 0.01;
+        let camera = Pose::from_parts(
+            grasp_core::math::na::Translation3::new(0.4, 0.1, 0.8),
+            grasp_core::math::Rotation::from_euler_angles(3.0, 0.1, -1.5),
+        );
+        request.robot.camera_to_base = camera;
         request.robot.joint_state = [0.1, -1.0, 1.0, -1.5, -1.5, 0.0];
         request.robot.tcp_offset = Some(0.2);
         request.robot.trajectory_rate_hz = Some(50.0);
         request.prefer_low_energy = true;
         request.return_rejected = true;
-        assert_eq!(round_trip(&request), request);
+        let mut back = round_trip(&request);
+        assert_same_pose(&back.robot.camera_to_base, &camera);
+        back.robot.camera_to_base = camera;
+        assert_eq!(back, request);
     }
 }
