@@ -171,15 +171,13 @@ fn progress_bar(args: &LoadArgs, duration: Option<Duration>) -> ProgressBar {
     if args.json || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
-    let (length, unit) = match (args.requests, duration) {
-        (Some(n), _) => (n, "{pos}/{len} requests"),
-        (None, Some(d)) => (d.as_millis() as u64, "{elapsed}/{duration_s}"),
-        (None, None) => (0, ""),
-    };
-    let template = format!("{{bar:30}} {unit} {{msg}}");
-    let template = match duration {
-        Some(d) => template.replace("{duration_s}", &format!("{}s", d.as_secs())),
-        None => template,
+    let (length, template) = match (args.requests, duration) {
+        (Some(n), _) => (n, "{bar:30} {pos}/{len} requests {msg}".to_owned()),
+        (None, Some(d)) => (
+            d.as_millis() as u64,
+            format!("{{bar:30}} {{elapsed}}/{}s {{msg}}", d.as_secs()),
+        ),
+        (None, None) => (0, "{msg}".to_owned()),
     };
     let bar = ProgressBar::new(length);
     if let Ok(style) = ProgressStyle::with_template(&template) {
