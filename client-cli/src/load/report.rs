@@ -182,8 +182,8 @@ impl Report {
         };
         let _ = writeln!(
             out,
-            "{} {} with {} ({}), concurrency {}, {limit}",
-            r.transport, r.server, r.request, r.transport, r.concurrency
+            "{} {}: {}, concurrency {}, {limit}",
+            r.transport, r.server, r.request, r.concurrency
         );
         let _ = writeln!(
             out,
