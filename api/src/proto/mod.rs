@@ -4,6 +4,7 @@
 
 pub mod eval;
 pub mod plan;
+pub mod plan_request;
 pub mod register;
 pub mod task;
 
