@@ -1528,7 +1528,9 @@ components:
             description: An explicit task frame in the cloud's frame; registration is skipped when given.
         kind:
           type: string
-          description: '`pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.'
+          description: |-
+            `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`; `door`, `kettle` and
+            `drawer` name the functional kinds too.
         model_id:
           type:
           - string

@@ -275,10 +275,12 @@ mod tests {
         let e = s.register(r.clone()).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Overloaded);
         drop(held);
-        assert_ne!(
-            s.register(r).await.unwrap_err().kind(),
-            ErrorKind::Overloaded
-        );
+        // Admitted now: a one-point scene registers nothing, which is an answer, not an error.
+        let response = s
+            .register(r)
+            .await
+            .expect("admitted once the permit is free");
+        assert_eq!(response.fitness, 0.0);
         assert_eq!(s.metrics().plans_in_flight(), 0);
     }
 }

@@ -76,6 +76,43 @@ async fn each_builtin_task_returns_only_task_valid_grasps_over_both_transports()
 }
 
 #[tokio::test]
+async fn the_plain_task_words_plan_as_their_kinds_over_both_transports() {
+    let s = server();
+    for (word, kind) in [
+        ("door", FunctionalKind::DoorHandle),
+        ("drawer", FunctionalKind::DrawerPull),
+        ("kettle", FunctionalKind::KettleHandle),
+    ] {
+        let ex = example(kind);
+        let (status, canonical) = rest_plan(&s, ex.rest_request().to_string()).await;
+        assert_eq!(status, 200, "{kind:?}: {canonical}");
+        let mut request = ex.rest_request();
+        request["task"]["kind"] = json!(word);
+        let (status, aliased) = rest_plan(&s, request.to_string()).await;
+        assert_eq!(status, 200, "{word}: {aliased}");
+        assert_eq!(aliased["grasps"], canonical["grasps"], "{word}");
+        assert_eq!(aliased["task_frame"], canonical["task_frame"], "{word}");
+
+        let mut request = ex.grpc_request();
+        request.task.as_mut().expect("a task").kind = word.into();
+        let r = grpc_plan(&s, request).await.expect("gRPC plan");
+        let poses: Vec<Vec<f64>> = canonical["grasps"]
+            .as_array()
+            .expect("grasps")
+            .iter()
+            .map(|g| numbers(&g["pose"]))
+            .collect();
+        assert_eq!(r.grasps.len(), poses.len(), "{word}");
+        for (pg, pose) in r.grasps.iter().zip(&poses) {
+            assert!(
+                pg.pose.iter().zip(pose).all(|(a, b)| (a - b).abs() < 1e-9),
+                "{word}: gRPC plans another grasp"
+            );
+        }
+    }
+}
+
+#[tokio::test]
 async fn an_untrusted_registration_is_no_grasp_and_a_reason_not_an_error() {
     let s = server();
     let ex = example(FunctionalKind::DoorHandle);

@@ -15,7 +15,8 @@ use utoipa::ToSchema;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Task {
-    /// `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`.
+    /// `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`; `door`, `kettle` and
+    /// `drawer` name the functional kinds too.
     pub kind: String,
     /// The object model registered for the task frame and part labels (`door_lever`,
     /// `drawer_pull`, `kettle`, or the task names); default: the kind's (custom: none).

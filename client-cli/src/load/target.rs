@@ -7,10 +7,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{Context, Result, anyhow};
-use grasp_core::pipeline as core;
 use grasp_api::pb;
 use grasp_api::pb::grasp_planner_client::GraspPlannerClient;
 use grasp_api::rest as dto;
+use grasp_core::pipeline as core;
 use serde_json::Value;
 use tonic::transport::{Channel, Endpoint};
 

@@ -39,6 +39,14 @@ impl TaskKind {
             TaskKind::Custom => "custom",
         }
     }
+
+    /// The plain words a user types for the functional kinds (and the paper's: door, drawer,
+    /// kettle), accepted as the kind they name; responses always carry the canonical name.
+    pub const ALIASES: [(&'static str, TaskKind); 3] = [
+        ("door", TaskKind::DoorHandle),
+        ("drawer", TaskKind::DrawerPull),
+        ("kettle", TaskKind::KettleHandle),
+    ];
 }
 
 impl fmt::Display for TaskKind {
@@ -50,14 +58,17 @@ impl fmt::Display for TaskKind {
 impl FromStr for TaskKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        TaskKind::ALL
-            .into_iter()
-            .find(|t| t.as_str() == s)
-            .ok_or_else(|| Error::Unknown {
-                what: "task",
-                name: s.to_owned(),
-                expected: names(TaskKind::ALL.map(TaskKind::as_str)),
-            })
+        let canonical = TaskKind::ALL.into_iter().find(|t| t.as_str() == s);
+        let alias = || {
+            TaskKind::ALIASES
+                .into_iter()
+                .find_map(|(word, kind)| (word == s).then_some(kind))
+        };
+        canonical.or_else(alias).ok_or_else(|| Error::Unknown {
+            what: "task",
+            name: s.to_owned(),
+            expected: names(TaskKind::ALL.map(TaskKind::as_str)),
+        })
     }
 }
 
@@ -242,6 +253,19 @@ impl Default for Limits {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn plain_task_words_name_the_functional_kinds() {
+        assert_eq!("door".parse::<TaskKind>().unwrap(), TaskKind::DoorHandle);
+        assert_eq!("drawer".parse::<TaskKind>().unwrap(), TaskKind::DrawerPull);
+        assert_eq!(
+            "kettle".parse::<TaskKind>().unwrap(),
+            TaskKind::KettleHandle
+        );
+        // An alias is input only: the kind still prints its canonical name.
+        assert_eq!(TaskKind::ALIASES[0].1.as_str(), "door_handle");
+        assert!("Door".parse::<TaskKind>().is_err());
+    }
 
     #[test]
     fn task_names_round_trip_and_unknown_names_list_the_choices() {

@@ -146,6 +146,9 @@ fn check_decoded_bytes(
     Ok(())
 }
 
+/// Each field's (start, stride) in a buffer of decoded values.
+type FieldLayout = Vec<(usize, usize)>;
+
 /// Decompresses a `binary_compressed` body and keeps only the decoded fields' blocks (the data is
 /// field-major: field f of point i at count × offset(f) + i × bytes(f)). Returns those blocks
 /// back to back and each field's (start, stride) in them; skipped fields are never stored, so
@@ -156,7 +159,7 @@ fn decompress_decoded_fields(
     fields: &[Field],
     slots: &[Option<usize>; 6],
     count: usize,
-) -> Result<(Vec<u8>, Vec<(usize, usize)>)> {
+) -> Result<(Vec<u8>, FieldLayout)> {
     let stream = compressed_stream(body, expected)?;
     lzf::check_expandable(stream, expected)?;
     let field_starts: Vec<usize> = offsets(fields).map(|o| o * count).collect();
