@@ -1,4 +1,4 @@
-//! The network stages at N = 1024 (SPEC step 3): the Rust neighborhood indexing (ball queries
+//! The network stages at N = 1024 (DESIGN.md §5): the Rust neighborhood indexing (ball queries
 //! and 3-NN of models/NETWORK_CONTRACT.md), tract inference of the committed UNTRAINED fixture
 //! model (46 k parameters; the runtime alone) and of the shipped network
 //! (`models/grasp_net.onnx`), plus any other export named by `GRASPD_BENCH_MODEL` (the width

@@ -1,4 +1,4 @@
-//! Preprocessing stages on synthetic tabletop clouds (SPEC pipeline step 2):
+//! Preprocessing stages on synthetic tabletop clouds (DESIGN.md §4, stages 2–7):
 //! `cargo bench -p grasp-core --bench preprocess -- --warm-up-time 1 --measurement-time 3`.
 //!
 //! With `GRASPD_BENCH_CPU=1` the benchmark measures the thread's on-CPU time (Linux
@@ -17,7 +17,7 @@ use grasp_core::rng::SplitMix64;
 
 /// A camera-frame tabletop: the camera at the origin looking down +z at a 0.8 × 0.6 m table
 /// 0.75 m away (65 % of the points) with spheres and boxes standing on it (35 %), σ = 1.5 mm
-/// depth noise (the SPEC's normal lighting).
+/// depth noise (the normal-light σ of DESIGN.md §8).
 fn tabletop(n: usize, seed: u64) -> Vec<Point> {
     let mut rng = SplitMix64::new(seed);
     let table_z = 0.75;

@@ -1,4 +1,4 @@
-//! The parallel-jaw gripper model (SPEC: Robotiq 2F-85-like default geometry).
+//! The parallel-jaw gripper model (DESIGN.md §2: Robotiq 2F-85-like default geometry).
 //!
 //! One implementation serves the planner, the scene-constraint filter, the evaluator and the data
 //! generator, so that they cannot disagree about where the fingers are.
@@ -29,7 +29,7 @@ pub struct GripperGeometry {
 }
 
 impl Default for GripperGeometry {
-    /// SPEC defaults: opening 0.085 m; fingers 0.010 × 0.022 × 0.045 spanning z ∈ [−0.035, 0.010];
+    /// DESIGN.md §2 defaults: opening 0.085 m; fingers 0.010 × 0.022 × 0.045 spanning z ∈ [−0.035, 0.010];
     /// palm z ∈ [−0.055, −0.035]; 0.925 kg (Robotiq 2F-85 datasheet mass).
     fn default() -> Self {
         Self {
@@ -230,7 +230,7 @@ impl GripperGeometry {
         }
     }
 
-    /// Left finger, right finger and palm opened to `width`, in the TCP frame (SPEC: fingers at
+    /// Left finger, right finger and palm opened to `width`, in the TCP frame (DESIGN.md §2: fingers at
     /// x = ±w/2 measured at the inner pad faces, z ∈ [palm face, finger tip]; palm below the face).
     pub fn parts(&self, width: Real) -> [OrientedBox; 3] {
         self.local_parts(width).map(LocalBox::to_oriented)

@@ -1,6 +1,6 @@
 //! graspd's core: every algorithm of the grasp-planning pipeline as plain synchronous Rust.
 //!
-//! Conventions (see `SPEC.md`): meters, radians, seconds; camera optical frame (+z forward,
+//! Conventions (`docs/DESIGN.md` §1–§2): meters, radians, seconds; camera optical frame (+z forward,
 //! +x right, +y down); grasp frame with +z the approach and +x the closing direction, origin
 //! between the finger pads.
 //!

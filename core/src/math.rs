@@ -15,7 +15,7 @@ pub type Rotation = na::UnitQuaternion<Real>;
 /// A rigid transform (rotation + translation).
 pub type Pose = na::Isometry3<Real>;
 
-/// Row-major 4x4 homogeneous matrix of a pose (SPEC: poses travel as 16 row-major numbers).
+/// Row-major 4x4 homogeneous matrix of a pose (DESIGN.md §1: poses travel as 16 row-major numbers).
 pub fn pose_to_row_major(pose: &Pose) -> [Real; 16] {
     let m = pose.to_homogeneous();
     let mut out = [0.0; 16];

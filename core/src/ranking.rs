@@ -1,4 +1,4 @@
-//! Selection (SPEC step 7): best score first, greedy non-maximum suppression of near-duplicates,
+//! Selection (DESIGN.md §4 stage 12): best score first, greedy non-maximum suppression of near-duplicates,
 //! then the top k.
 //!
 //! Two grasps are duplicates when their centers are closer than `min_distance` and their
@@ -16,7 +16,7 @@ use crate::report::{RejectReason, Rejections};
 pub struct RankingConfig {
     /// How many grasps to return (the request's `max_grasps`).
     pub max_grasps: usize,
-    /// Centers closer than this (m) may be duplicates: 1 cm, half the 2 cm of SPEC's coverage
+    /// Centers closer than this (m) may be duplicates: 1 cm, half the 2 cm of the coverage
     /// metric, so that distinct returned grasps are still told apart by it.
     pub min_distance: Real,
     /// Orientations closer than this (rad) may be duplicates: 15°, half of the metric's 30°.
@@ -116,7 +116,7 @@ pub fn rank_with<T>(
 /// better reason to choose.
 pub const ENERGY_TIE_TOLERANCE: Real = 0.05;
 
-/// Energy as a tie-breaker (issue 6, item 5) over a list already in ranking order (best score
+/// Energy as a tie-breaker over a list already in ranking order (best score
 /// first). The list is cut into groups from the top: a group is the first remaining item and
 /// every following item whose score is within `tolerance` of that first item's score
 /// (s_first − s ≤ tolerance); each group is put in ascending energy (equal energies keep the

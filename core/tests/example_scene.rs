@@ -123,7 +123,7 @@ fn planning_is_deterministic_for_a_seed() {
     }
 }
 
-/// SPEC step 8: every returned grasp is reachable by the UR5 from its standby pose; its joints put
+/// DESIGN.md §3: every returned grasp is reachable by the UR5 from its standby pose; its joints put
 /// the TCP exactly on the grasp in the base frame and its pick costs energy.
 #[test]
 fn every_returned_grasp_carries_a_ur5_solution_that_reaches_it() {

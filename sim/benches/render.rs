@@ -1,4 +1,4 @@
-//! Depth rendering of a generated 5-object scene at the SPEC resolution (640×480).
+//! Depth rendering of a generated 5-object scene at the simulated sensor's resolution (640×480, DESIGN.md §8).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_sim::scene::{GeneratorConfig, NoiseLevel, generate, render};

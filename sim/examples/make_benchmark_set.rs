@@ -16,7 +16,7 @@
 //! - `occlusion`: [`OCCLUSION_SCENES`] scenes of 3–5 YCB TEST objects, each at 0/25/50/75 %
 //!   visible-surface loss of the object nearest the table center (Fig. 10).
 //!
-//! Each render is a 16-bit PNG in millimeters (SPEC "Input"), cropped to the objects' pixels plus
+//! Each render is a 16-bit PNG in millimeters (DESIGN.md §4 stage 1), cropped to the objects' pixels plus
 //! [`CROP_MARGIN_PX`] (intrinsics shifted to match), so that the set stays small enough to commit.
 //! Ground truth: the evaluator's own antipodal sampler (`eval::ground_truth`, default config) on
 //! the camera-frame scene; objects the camera sees on fewer than [`MIN_VISIBLE_PIXELS`] pixels
@@ -61,7 +61,7 @@ const CROP_MARGIN_PX: usize = 24;
 /// Fewest rendered pixels for an object to count as graspable (to get ground truth).
 const MIN_VISIBLE_PIXELS: usize = 150;
 const MAX_GT_PER_OBJECT: usize = 24;
-/// The PNGs' unit: millimeters (SPEC "Input"); below the normal-light σ of 1.5 mm.
+/// The PNGs' unit: millimeters (DESIGN.md §4 stage 1); below the normal-light σ of 1.5 mm.
 const DEPTH_SCALE: Real = 0.001;
 /// Where the UR5 base stands in the table frame: 0.40 m behind the table center, on the top.
 const ROBOT_BASE_IN_TABLE: [Real; 3] = [-0.40, 0.0, 0.0];

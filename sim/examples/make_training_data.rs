@@ -12,7 +12,7 @@
 //! seeds below it, so training never sees a test scene): generate the scene, sample its
 //! ground-truth grasps once (table frame) and their contacts with the evaluator, then take V
 //! views: the scene's own camera and V−1 cameras drawn from the generator's camera
-//! distribution, each rendered at a random SPEC noise level, preprocessed by
+//! distribution, each rendered at a random noise level of DESIGN.md §8, preprocessed by
 //! `grasp_core::pipeline::preprocess` exactly as `/plan` does (viewpoint = the camera), indexed
 //! and labeled. Re-rendering reuses the ground truth, the expensive part.
 //!
@@ -47,7 +47,7 @@ const MIN_TRAIN_SEED: u64 = 1_000_000;
 /// A view whose object cloud has fewer points than this (of N) is skipped: a barely visible
 /// scene teaches nothing and would be mostly repeated points.
 const MIN_OBJECT_POINTS_FRACTION: usize = 4;
-/// The SPEC lighting levels (no exact renders: the network is served real sensor data).
+/// The lighting levels of DESIGN.md §8 (no exact renders: the network is served real sensor data).
 const LEVELS: [NoiseLevel; 3] = [
     NoiseLevel::Normal,
     NoiseLevel::LowLight,

@@ -1,6 +1,6 @@
-//! The task benchmark of the paper's Fig. 9 (issue 7, item 3), in process: per task (door
+//! The task benchmark of the paper's Fig. 9, in process: per task (door
 //! handle, drawer pull, kettle handle) `--scenes` functional scenes (random dimensions and pose,
-//! 0–3 primitive distractors, the three SPEC noise levels in turn; seeds 800 000 + 10 000·task +
+//! 0–3 primitive distractors, the three noise levels of DESIGN.md §8 in turn; seeds 800 000 + 10 000·task +
 //! scene), each planned by the three arms (planner alone, + scene constraints, full
 //! dual-constraint pipeline) with each `--planner`, every returned grasp judged by the evaluator
 //! against the TRUE scene and task frame (`grasp_sim::eval::task_benchmark`). Writes

@@ -13,10 +13,6 @@ use grasp_api::pb::grasp_planner_client::GraspPlannerClient;
 use serde_json::Value;
 use tonic::transport::Channel;
 
-/// Flip to `true` once the pipeline lands: valid requests then return grasps instead of the
-/// core's `unsupported` (422 / FAILED_PRECONDITION).
-pub const PIPELINE_READY: bool = true;
-
 #[derive(Debug, Clone)]
 pub struct Server {
     /// `http://host:port`, no trailing slash.
@@ -180,19 +176,10 @@ pub async fn assert_valid_plan_works(s: &Server) {
     )
     .await;
     let grpc = grpc_plan(s, scene::grpc_request(&scene::box_on_table(), 7)).await;
-    if PIPELINE_READY {
-        assert_eq!(status, 200, "{body}");
-        assert!(
-            !body["grasps"].as_array().expect("grasps").is_empty(),
-            "{body}"
-        );
-        assert!(!grpc.expect("gRPC plan").grasps.is_empty());
-    } else {
-        let (code, _) = rest_error(status, &body, 422);
-        assert_eq!(code, "unsupported");
-        assert_eq!(
-            grpc.expect_err("unsupported today").code(),
-            tonic::Code::FailedPrecondition
-        );
-    }
+    assert_eq!(status, 200, "{body}");
+    assert!(
+        !body["grasps"].as_array().expect("grasps").is_empty(),
+        "{body}"
+    );
+    assert!(!grpc.expect("gRPC plan").grasps.is_empty());
 }

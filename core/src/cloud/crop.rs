@@ -1,4 +1,4 @@
-//! Workspace crop (SPEC pipeline step 2, first stage): keep the points inside the robot's
+//! Workspace crop (DESIGN.md §4 stage 3): keep the points inside the robot's
 //! workspace box, and optionally drop points implausibly near to or far from the camera (sensor
 //! returns from the lens housing or from the far background).
 

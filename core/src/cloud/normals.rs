@@ -1,4 +1,4 @@
-//! Surface normals by kNN PCA (SPEC pipeline step 2), used by the contact condition n·s > 0 of
+//! Surface normals by kNN PCA (DESIGN.md §4 stage 6), used by the contact condition n·s > 0 of
 //! eq. 2.12 and by the PPF features of eq. 2.8.
 //!
 //! The normal at a point is the eigenvector of the smallest eigenvalue of its k-neighborhood's

@@ -1,4 +1,4 @@
-//! Table-plane estimate by RANSAC (Fischler & Bolles 1981), SPEC pipeline step 2: the plane is
+//! Table-plane estimate by RANSAC (Fischler & Bolles 1981), DESIGN.md §4 stage 5: the plane is
 //! removed from the cloud before sampling and kept as an obstacle for the scene constraints of
 //! eq. 2.12.
 //!
@@ -17,7 +17,7 @@ use crate::rng::SplitMix64;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RansacConfig {
-    /// Largest point–plane distance of an inlier (m). 0.008 m is about 3σ of the SPEC's
+    /// Largest point–plane distance of an inlier (m). 0.008 m is about 3σ of the
     /// low-light depth noise (σ = 3 mm), so nearly all true table points count.
     pub distance_threshold: Real,
     /// Upper bound on the hypotheses drawn, whatever the adaptive count says.

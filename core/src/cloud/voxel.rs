@@ -1,4 +1,4 @@
-//! Voxel-grid downsampling (SPEC pipeline step 2). The paper voxelizes the input cloud into a
+//! Voxel-grid downsampling (DESIGN.md §4 stage 4). The paper voxelizes the input cloud into a
 //! grid V(x, y, z) = Σ_i [⌊(p_i − o)/r⌋ = (x, y, z)]·f_i (eq. 2.1); here every occupied cell of
 //! resolution r keeps one point, the centroid of the points that fall into it, which evens out
 //! the camera's distance-dependent density before farthest point sampling.

@@ -1,4 +1,4 @@
-//! The scene constraints of eq. 2.12 (SPEC step 4) and the stability term of the score.
+//! The scene constraints of eq. 2.12 (DESIGN.md §4 stage 10) and the stability term of the score.
 //!
 //! C_scene(g) = 1 iff d(g, O) > ε and n·s > 0: the gripper keeps a clearance ε from every
 //! obstacle O (the observed points outside the closing region, the table plane and the declared
@@ -42,7 +42,7 @@ impl Default for QualityWeights {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneConfig {
-    /// ε of eq. 2.12 (m): the request's `clearance`, SPEC default 0.005.
+    /// ε of eq. 2.12 (m): the request's `clearance`, default 0.005.
     pub clearance: Real,
     /// Friction coefficient μ of the antipodal check: the friction cone's half-angle is atan μ.
     /// 0.5 is the middle of GraspNet-1Billion's μ range (0.2 to 1.2).

@@ -11,7 +11,7 @@ use crate::grasp::Grasp;
 use crate::math::{Real, UnitVector, Vector};
 use crate::scene::functional::{FunctionalKind, TaskFrame};
 
-/// Default permitted deviation θ_max between f_j and f_req (the paper's default, SPEC step 5).
+/// Default permitted deviation θ_max between f_j and f_req (the paper's default, DESIGN.md §4 stage 11).
 pub const DEFAULT_THETA_MAX_DEG: Real = 30.0;
 
 /// Force a person may need to operate a control: 5 lbf = 22.2 N, the ADA Standards for
@@ -19,14 +19,14 @@ pub const DEFAULT_THETA_MAX_DEG: Real = 30.0;
 /// door lever and the drawer pull (a UR5 with a 2F-85 applies it easily: 20–235 N grip force).
 pub const OPERATING_FORCE_N: Real = 22.2;
 
-/// Torque that turns a residential door lever's latch: ~1 N·m (issue 7; EN 1906 grade 2–3 lever
+/// Torque that turns a residential door lever's latch: ~1 N·m (EN 1906 grade 2–3 lever
 /// return springs are rated below 1 N·m). With F = 22.2 N the lever arm must be ≥ 45 mm.
 pub const DOOR_LEVER_TORQUE_NM: Real = 1.0;
 
 /// Weight of a full 1.5 l kettle, ≈ 1.5 kg × 9.81 m/s², the force the lift must carry.
 pub const KETTLE_LIFT_FORCE_N: Real = 15.0;
 
-/// Which axis of the grasp frame carries the task's force (SPEC grasp frame: x closing,
+/// Which axis of the grasp frame carries the task's force (grasp frame of DESIGN.md §2: x closing,
 /// y along the pads, z approach).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ForceAxis {

@@ -1,4 +1,4 @@
-//! The third condition of the task filter (issue 7 on eq. 2.13): the grasp holds the functional
+//! The third condition of the task filter (eq. 2.13, DESIGN.md §4 stage 11): the grasp holds the functional
 //! part (the lever, not the door leaf; the bar, not the cabinet; the handle grip, not the kettle
 //! body), judged against the registered model's part labels placed in the cloud frame.
 
@@ -9,9 +9,9 @@ use crate::scene::shape::ObjectShape;
 /// How far (m) a pad contact may lie from the registered functional part and still be on it.
 ///
 /// The sum of what separates an observed contact from the model's surface when the grasp does
-/// hold the part: the registration error the model library is held to (issue 5: 5 mm), the
+/// hold the part: the registration error the model library is held to (5 mm, DESIGN.md §6), the
 /// contact patch's own offset (the mean of the points within the scene filter's 3 mm contact
-/// band, at SPEC normal-light noise σ = 1.5 mm), rounded up to 1 cm. It stays below the gaps a
+/// band, at normal-light noise σ = 1.5 mm), rounded up to 1 cm. It stays below the gaps a
 /// grasp beside the part would have to close: the lever and the bar stand 45–60 and 25–35 mm off
 /// their leaf and cabinet (`scene::functional`), and the kettle's grip bar 40–50 mm off its body.
 /// What it does not cover is a real object larger than the nominal model: a contact on the

@@ -1,4 +1,4 @@
-//! The closing simulation against known shapes (SPEC step 9, the paper's §3.1).
+//! The closing simulation against known shapes (DESIGN.md §7, the paper's §3.1).
 //!
 //! The gripper of [`GripperGeometry`] is placed at the grasp opened to `max_width` (the paper and
 //! GraspNet ignore the predicted width here: the fingers start fully open). If the opened

@@ -1,5 +1,5 @@
-//! The closing simulation against a point cloud, for scenes whose shapes are unknown (SPEC
-//! `/evaluate` with `cloud` instead of `scene`).
+//! The closing simulation against a point cloud, for scenes whose shapes are unknown (`/evaluate`
+//! with `cloud` instead of `scene`; DESIGN.md §7).
 //!
 //! The gripper boxes of [`GripperGeometry`] are tested against the points with the same stepping
 //! as the shape variant ([`close_fingers`]): a point inside a part of the opened gripper is a

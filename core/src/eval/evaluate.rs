@@ -112,7 +112,7 @@ pub fn evaluate(
             let normals_estimated = points.normals().is_none();
             if normals_estimated {
                 points = timings.measure("normals", || -> Result<PointCloud> {
-                    // The camera is at the origin of the cloud's frame (SPEC camera frame).
+                    // The camera is at the origin of the cloud's frame (DESIGN.md §1).
                     let k = PreprocessConfig::default().normal_neighbors;
                     Ok(with_normals(points, k, &Point::origin())?.cloud)
                 })?;

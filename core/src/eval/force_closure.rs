@@ -1,4 +1,4 @@
-//! Two-finger force closure under Coulomb friction (SPEC step 9).
+//! Two-finger force closure under Coulomb friction (DESIGN.md §7).
 //!
 //! Nguyen (1988), "Constructing force-closure grasps", IJRR 7(3): two point contacts with
 //! friction coefficient μ form a force-closure grasp iff the segment joining them lies inside

@@ -29,7 +29,7 @@ pub struct GroundTruthConfig {
     /// Approach directions per contact pair, evenly spaced about the closing axis (GraspNet: 12).
     pub rotations: usize,
     /// Offsets (m) of the TCP past the contact midpoint along the approach: the contacts sit
-    /// `depth` behind the pad centers. The pads span z ∈ [−0.035, 0.010] with the SPEC gripper.
+    /// `depth` behind the pad centers. The pads span z ∈ [−0.035, 0.010] with the default gripper.
     pub depths: Vec<Real>,
     /// Friction coefficient of the antipodal pre-filter (the success threshold's 0.8).
     pub friction: Real,

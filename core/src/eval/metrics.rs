@@ -1,4 +1,4 @@
-//! The benchmark metrics of SPEC "Metrics" over the verdicts of a scene's returned grasps.
+//! The benchmark metrics of DESIGN.md §7 over the verdicts of a scene's returned grasps.
 //!
 //! Rank order: grasps sorted by score, descending (NaN last), ties kept in input order, as
 //! GraspNet-1Billion ranks predictions. precision@k divides by k even when fewer than k grasps
@@ -19,19 +19,19 @@ use crate::scene::Label;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct MetricsConfig {
-    /// The k of precision@k (SPEC: 1, 5, 10, 25, 50).
+    /// The k of precision@k (DESIGN.md §7: 1, 5, 10, 25, 50).
     pub ks: Vec<usize>,
     /// AP averages precision@k over k = 1..=ap_max_k (GraspNet: 50).
     pub ap_max_k: usize,
     /// A ground-truth grasp is covered by a successful prediction within this center distance (m)
-    /// and symmetric rotation angle (rad) (SPEC: 2 cm, 30°).
+    /// and symmetric rotation angle (rad) (DESIGN.md §7: 2 cm, 30°).
     pub coverage_distance: Real,
     pub coverage_angle: Real,
     /// Two successful grasps on one object are distinct when their centers are more than this
     /// apart (m) or their rotations differ by more than this angle (rad) (1 cm, 15°).
     pub distinct_distance: Real,
     pub distinct_angle: Real,
-    /// The k of precision@k that enters F1 (SPEC: 10).
+    /// The k of precision@k that enters F1 (DESIGN.md §7: 10).
     pub f1_k: usize,
 }
 
@@ -231,7 +231,7 @@ pub fn compute(
 }
 
 /// Whether the successful prediction `grasp` on `object` (`None`: an unlabeled cloud, any
-/// object) covers the ground-truth grasp `gt` (SPEC coverage): the same object, centers within
+/// object) covers the ground-truth grasp `gt` (the coverage of DESIGN.md §7): the same object, centers within
 /// `coverage_distance` and a symmetric rotation angle within `coverage_angle`. The one matching
 /// rule of coverage here and of the task benchmark's recall (`grasp_sim::eval::pr_curve`).
 pub fn covers(

@@ -1,4 +1,4 @@
-//! The GraspNet-1Billion-style evaluator (SPEC step 9 and Metrics, the paper's §3.1): the closing
+//! The GraspNet-1Billion-style evaluator (DESIGN.md §7, the paper's §3.1): the closing
 //! simulation against known shapes or a point cloud, the force-closure test, the benchmark
 //! metrics and the antipodal ground-truth sampler. `/evaluate`, the benchmark, the training-data
 //! generator and the task benchmark of Fig. 9 (`grasp-sim`) all call this one implementation.

@@ -1,4 +1,4 @@
-//! The domain form of an `/evaluate` call (SPEC "API minimum", `/evaluate`): the grasps to score,
+//! The domain form of an `/evaluate` call (DESIGN.md §9): the grasps to score,
 //! what to score them against (a point cloud, or a scene of known shapes), optional ground truth,
 //! and the limits that bound one call's work.
 
@@ -76,7 +76,7 @@ pub struct EvaluateRequest {
 }
 
 impl EvaluateRequest {
-    /// A request with the SPEC defaults (gripper, μ ≤ 0.8, 1 mm steps).
+    /// A request with the defaults (gripper, μ ≤ 0.8, 1 mm steps).
     pub fn new(grasps: Vec<Grasp>, target: EvalTarget) -> Self {
         Self {
             grasps,

@@ -1,5 +1,5 @@
 //! The finger stepping shared by the shape and the cloud variants of the closing simulation, so
-//! that both quantize the motion identically (SPEC step 9: 1 mm steps).
+//! that both quantize the motion identically (DESIGN.md §7: 1 mm steps).
 
 use crate::eval::verdict::ClosingOutcome;
 use crate::math::Real;

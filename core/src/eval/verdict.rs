@@ -1,4 +1,4 @@
-//! What the evaluator says about one grasp (SPEC step 9, `/evaluate`'s `verdicts`), and the knobs
+//! What the evaluator says about one grasp (DESIGN.md §7, `/evaluate`'s `verdicts`), and the knobs
 //! shared by the shape and the cloud variants of the closing simulation.
 
 use crate::error::{Error, Result};
@@ -9,11 +9,11 @@ use crate::scene::{Label, Obstacle};
 /// Configuration of the closing simulation and of the success criterion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EvalConfig {
-    /// Distance each finger advances per closing step (m): SPEC step 9 and the paper's §3.1
+    /// Distance each finger advances per closing step (m): DESIGN.md §7 and the paper's §3.1
     /// ("a fixed step size (1 mm)").
     pub step: Real,
-    /// A grasp succeeds when force closure holds at this friction coefficient (SPEC Metrics:
-    /// "force closure at μ ≤ 0.8 (configurable)").
+    /// A grasp succeeds when force closure holds at this friction coefficient
+    /// (DESIGN.md §7: success is force closure at μ ≤ 0.8 by default).
     pub friction_threshold: Real,
     /// Spacing (m) of the grid of rays cast from a locked pad to find the patch it touches.
     /// 1 mm resolves the pad (22 × 45 mm) into 23 × 46 rays, as fine as a 1 mm cloud.

@@ -3,8 +3,8 @@
 //! of the two set-abstraction levels (paper eq. 2.6, PointNet++'s grouping) and the 3-NN
 //! inverse-distance interpolation of feature propagation (PointNet++ §3.4, Qi et al. 2017).
 //!
-//! The graph is then plain Gather/MatMul/Max, which tract runs well (NOTES-network.md measured
-//! in-graph indexing 3.5–4.6× slower). The training-data generator calls the same function, so
+//! The graph is then plain Gather/MatMul/Max, which tract runs well (in-graph indexing
+//! measured 3.5–4.6× slower, DESIGN.md §5). The training-data generator calls the same function, so
 //! training and serving group points identically.
 
 use crate::cloud::index::{Neighbor, PointIndex};

@@ -1,7 +1,7 @@
-//! The learned network, run by tract-onnx (SPEC step 3; models/NETWORK_CONTRACT.md).
+//! The learned network, run by tract-onnx (DESIGN.md §5; models/NETWORK_CONTRACT.md).
 //!
 //! The ONNX file is parsed once, and an optimized plan is built for each supported N with every
-//! input shape fixed (NOTES-network.md: fixed shapes run 3–70 % faster than symbolic ones, and
+//! input shape fixed (DESIGN.md §5: fixed shapes run 3–70 % faster than symbolic ones, and
 //! the optimization is paid once at load, before the server reports ready). A plan is an `Arc`
 //! of an immutable runnable model: `Send + Sync`, shared by every worker; each call runs in its
 //! own fresh state.
@@ -24,7 +24,7 @@ pub const INPUT_NAMES: [&str; 8] = [
 ];
 /// The contract's output names, in the graph's output order.
 pub const OUTPUT_NAMES: [&str; 4] = ["score", "base_offset", "quat", "width"];
-/// Point counts a plan is built for (paper Fig. 8; SPEC `num_points`).
+/// Point counts a plan is built for (paper Fig. 8; the request's `num_points`).
 pub const SUPPORTED_POINTS: [usize; 3] = [512, 720, 1024];
 
 /// Identity of a loaded model, from the ONNX metadata (`name`, `version` props; the file's

@@ -1,4 +1,4 @@
-//! SPEC step 2, once: sanitize → crop → voxel → table → normals → FPS sample.
+//! DESIGN.md §4 stages 2–7, once: sanitize → crop → voxel → table → normals → FPS sample.
 //!
 //! `/plan` ([`crate::pipeline::Pipeline::plan`]) and the network's training-data generator call
 //! this one function, so the clouds the network is trained on and the clouds it is served are
@@ -15,12 +15,12 @@ use crate::report::Timings;
 use crate::rng::SplitMix64;
 use crate::view::ObjectCloud;
 
-/// Preprocessing parameters (SPEC pipeline step 2). Not per request: they are properties of the
+/// Preprocessing parameters (DESIGN.md §4). Not per request: they are properties of the
 /// sensor and of the deployment, set once at startup.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PreprocessConfig {
     /// Points nearer to / farther from the viewpoint than this are dropped (m): a depth camera's
-    /// working range (the SPEC sensor sees 0.5–0.9 m scenes; 0.1–3 m leaves room).
+    /// working range (the simulated sensor sees 0.5–0.9 m scenes; 0.1–3 m leaves room).
     pub min_range: Real,
     pub max_range: Real,
     /// Voxel edge (m): 3 mm keeps the 10 mm fingers' clearance checks dense (≥ 3 points across a
@@ -109,8 +109,8 @@ pub fn preprocess(
     drop(sanitized);
     stats.after_crop = cropped.len();
 
-    // Voxelizing before RANSAC (the SPEC lists the table first) gives the same plane on a
-    // tenth of the points: the table is what dominates a raw view.
+    // Voxelizing before RANSAC gives the same plane on a tenth of the points: the table is what
+    // dominates a raw view.
     let options = PrepareOptions {
         voxel_size: config.voxel_size,
         table: input

@@ -137,7 +137,7 @@ pub struct PlanRequest {
 }
 
 impl PlanRequest {
-    /// A pick request with the SPEC defaults.
+    /// A pick request with the defaults of DESIGN.md §4.
     pub fn new(cloud: CloudInput) -> Self {
         Self {
             cloud,

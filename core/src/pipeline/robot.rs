@@ -1,4 +1,4 @@
-//! The robot part of `/plan` (SPEC pipeline step 8): the request's robot (where the camera sits
+//! The robot part of `/plan` (DESIGN.md §3, §4 stage 13): the request's robot (where the camera sits
 //! relative to the UR5 base, the arm's current joints, the tool offset) and the reachability
 //! check that attaches a joint solution, energy (eq. 3.2) and duration to each returned grasp.
 
@@ -28,14 +28,14 @@ pub struct RobotRequest {
     /// The arm's current joints: the trajectory starts here and the nearest IK solution to it
     /// is chosen.
     pub joint_state: Joints,
-    /// Flange-to-TCP distance along the flange z axis (m); `None` keeps SPEC's 0.145.
+    /// Flange-to-TCP distance along the flange z axis (m); `None` keeps the default 0.145.
     pub tcp_offset: Option<Real>,
     /// Return each grasp's trajectory sampled at this rate (Hz, in [1, 1000]); `None` returns
     /// none.
     pub trajectory_rate_hz: Option<Real>,
 }
 
-/// SPEC's default camera: 0.75 m above the base plane at (0.45, 0, 0.75), looking straight
+/// The default camera (DESIGN.md §1): 0.75 m above the base plane at (0.45, 0, 0.75), looking straight
 /// down; rows (0, −1, 0 | 0.45), (−1, 0, 0 | 0), (0, 0, −1 | 0.75).
 pub fn default_camera_to_base() -> Pose {
     let r = na::Matrix3::new(0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0);

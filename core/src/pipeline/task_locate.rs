@@ -1,4 +1,4 @@
-//! Placing a functional task in the scene (issue 7): the request's explicit frame, or the
+//! Placing a functional task in the scene (DESIGN.md §4 stage 8): the request's explicit frame, or the
 //! registration (PPF + ICP, eqs. 2.8–2.11) of the task's object model in the pipeline's already
 //! prepared object cloud, followed by a refinement of the functional part alone.
 //!
@@ -46,7 +46,7 @@ pub const MIN_PART_FITNESS: Real = 0.5;
 /// the handle's position on its mount across the drawn dimensions), narrower than the 25 mm a
 /// drawer bar stands off its cabinet, the smallest gap from a functional part to its mount.
 const PART_COARSE_GATE: Real = 0.02;
-/// Second gate (m): 4σ of SPEC's normal-light depth noise (1.5 mm).
+/// Second gate (m): 4σ of the normal-light depth noise (1.5 mm).
 const PART_FINE_GATE: Real = 0.006;
 
 /// Parts closer than this (m) are joined (the generator's parts touch to within 0.5 mm).

@@ -1,4 +1,4 @@
-//! The task stages of `/plan` (issue 7) after the task is placed ([`super::task_locate`]): the
+//! The task stages of `/plan` after the task is placed ([`super::task_locate`]): the
 //! task filter of eq. 2.13 between the scene filter and the selection, the final score, and the
 //! log of rejected candidates.
 

@@ -70,7 +70,7 @@ fn request(example: &Example) -> PlanRequest {
 /// direction and torque in the true task frame, and the true functional part inside the
 /// closing region (the box swept between the pads at the grasp's width). Returns how many of
 /// them the evaluator also closes with force closure at μ ≤ 0.8 on the true shapes (a stricter
-/// protocol: it opens the hand fully first, SPEC step 9).
+/// protocol: it opens the hand fully first, DESIGN.md §7).
 fn check_against_truth(example: &Example, response: &PlanResponse) -> usize {
     let (scene, _) = Scene::from_json(example.scene).unwrap();
     let truth = FunctionalTruth::from_json(example.truth).unwrap();

@@ -50,7 +50,7 @@ impl Default for IcpConfig {
     fn default() -> Self {
         Self {
             max_iterations: 50,
-            // (30 µm)²: far below the 1–3 mm depth noise of the sensor model (SPEC), so the
+            // (30 µm)²: far below the 1–3 mm depth noise of the sensor model (DESIGN.md §8), so the
             // last steps change the pose by less than the noise can resolve.
             convergence: 1e-9,
             max_correspondence_distance: 0.01,

@@ -34,8 +34,8 @@ pub struct RegistrationConfig {
     /// ... of the last pass (on the dense model, m), which also defines the reported fitness
     /// and RMSE. Absolute, not relative to the model: the sampling step of a 0.57 m door
     /// leaf is 28 mm, and a gate of 0.6 steps (17 mm) lets the leaf's plane slide under an
-    /// occluded view. The default is about 3σ of the sensor noise at the reference depth (SPEC
-    /// low light: σ = 3 mm). The gate used is the smaller of this and `fine_gate` steps.
+    /// occluded view. The default is about 3σ of the sensor noise at the reference depth (low
+    /// light: σ = 3 mm, DESIGN.md §8). The gate used is the smaller of this and `fine_gate` steps.
     pub dense_gate: Real,
     /// Normal compatibility of ICP pairs (see [`IcpConfig::normal_gate`]). Off by default: on
     /// the lever views it lowered the 2° / 5 mm rate of `register` from 39/40 to 37/40 (the
@@ -46,7 +46,7 @@ pub struct RegistrationConfig {
     /// that a good prior wins where the votes fail.
     pub init_pose: Option<Pose>,
     /// The camera position in the scene frame, for visibility-aware ICP (see
-    /// [`IcpConfig::viewpoint`]); the origin for clouds in the camera frame (SPEC), `None` to
+    /// [`IcpConfig::viewpoint`]); the origin for clouds in the camera frame (DESIGN.md §1), `None` to
     /// pair every model point as plain ICP does.
     pub viewpoint: Option<Point>,
 }

@@ -1,4 +1,4 @@
-//! The pick motion of SPEC step 8: start (standby or the current joint state) → pre-grasp
+//! The pick motion of DESIGN.md §3: start (standby or the current joint state) → pre-grasp
 //! (the grasp pose moved back along its −z approach axis) → grasp → gripper close (a dwell at
 //! rest), as joint-space segments with a quintic time scaling
 //! s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero velocity and acceleration at both ends), sampled at 1 kHz
@@ -23,7 +23,7 @@ pub const MAX_TRAJECTORY_SAMPLES: usize = 120_000;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PickTrajectoryConfig {
-    /// How far the pre-grasp sits behind the grasp along the grasp's −z (m); SPEC: 0.10.
+    /// How far the pre-grasp sits behind the grasp along the grasp's −z (m); default 0.10.
     pub approach_distance: Real,
     /// Time the arm rests at the grasp while the gripper closes (s). Default 0.5 s: a
     /// Robotiq 2F-85 closes its 85 mm stroke in about 0.55 s at its top speed of 150 mm/s.

@@ -15,7 +15,7 @@
 //!   0.06 × 0.095, wrist 2 0.06 × 0.085, wrist 3 0.0375 × 0.0305), about each link's center of
 //!   mass, with the cylinder axis along the link's long direction in its DH frame (see
 //!   [`ur5_links`]).
-//! - Gripper: SPEC (Robotiq 2F-85-like, 0.925 kg, TCP 0.145 m along the flange z axis).
+//! - Gripper: DESIGN.md §2 (Robotiq 2F-85-like, 0.925 kg, TCP 0.145 m along the flange z axis).
 
 use crate::error::{Error, Result};
 use crate::math::{Pose, Real, Vector, na};
@@ -105,7 +105,7 @@ pub struct RobotModel {
     pub gravity: Vector,
 }
 
-/// UR5 standby pose of SPEC: (0, −π/2, π/2, −π/2, −π/2, 0).
+/// UR5 standby pose (DESIGN.md §3): (0, −π/2, π/2, −π/2, −π/2, 0).
 pub const UR5_STANDBY: Joints = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
 
 /// Default joint acceleration limit: URScript `movej`'s default a = 1.4 rad/s² (Universal
@@ -116,7 +116,7 @@ pub const UR5_MAX_JOINT_ACCELERATION: Real = 1.4;
 /// Standard gravity (m/s²), along the base −z axis.
 pub const GRAVITY: Real = 9.81;
 
-/// The UR5 CB3 standard DH table (UR's published table, SPEC "Robot").
+/// The UR5 CB3 standard DH table (UR's published table, DESIGN.md §3).
 pub fn ur5_dh() -> [DhLink; 6] {
     [
         DhLink::new(0.0, FRAC_PI_2, 0.089159),
@@ -143,13 +143,13 @@ pub fn ur5_links() -> [LinkInertia; 6] {
     ]
 }
 
-/// Flange to TCP distance of the default gripper (SPEC), m.
+/// Flange to TCP distance of the default gripper (DESIGN.md §2), m.
 pub const DEFAULT_TCP_OFFSET: Real = 0.145;
-/// Mass of the default gripper (SPEC, Robotiq 2F-85 datasheet), kg.
+/// Mass of the default gripper (Robotiq 2F-85 datasheet), kg.
 pub const DEFAULT_GRIPPER_MASS: Real = 0.925;
 
 impl RobotModel {
-    /// The UR5 CB3 with SPEC's default gripper. The gripper is modelled as a point mass at the
+    /// The UR5 CB3 with the default gripper of DESIGN.md §2. The gripper is modelled as a point mass at the
     /// TCP: it puts the whole 0.925 kg at the far end of its 0.145 m, which bounds the real
     /// gripper's torques from above (its center of mass is nearer the flange).
     pub fn ur5() -> Self {

@@ -41,7 +41,7 @@ pub struct Table {
 }
 
 impl Table {
-    /// The top surface as a plane n·p + d = 0, n pointing to the objects (SPEC `table`).
+    /// The top surface as a plane n·p + d = 0, n pointing to the objects (the `table` of `/evaluate`'s scene).
     pub fn plane(&self) -> Plane {
         let normal = UnitVector::new_normalize(self.pose.rotation * Vector::z());
         Plane::through(&Point::from(self.pose.translation.vector), normal)
@@ -68,7 +68,7 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// SPEC sensor: 640×480, fx = fy = 615, cx = 320, cy = 240.
+    /// The simulated sensor of DESIGN.md §8: 640×480, fx = fy = 615, cx = 320, cy = 240.
     pub fn spec(pose: Pose) -> Self {
         Self {
             pose,

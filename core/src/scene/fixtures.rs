@@ -7,7 +7,7 @@ use crate::scene::mesh::volume_and_centroid;
 use crate::scene::shape::{ObjectShape, SceneObject};
 
 /// A camera-frame scene whose table top faces the camera at depth `table_depth`, with a camera
-/// of `width`×`height` pixels (SPEC focal lengths, principal point at the image center).
+/// of `width`×`height` pixels (the default focal lengths, principal point at the image center).
 pub fn facing_table(table_depth: Real, width: u32, height: u32) -> Scene {
     // Rx(π) turns the table normal (+z) towards the camera (−z).
     let top = Pose::from_parts(

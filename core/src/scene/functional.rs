@@ -1,6 +1,6 @@
 //! Procedural functional objects for the task benchmark and the registration model library: a
 //! door panel with a lever handle, a cabinet with a drawer bar pull, a kettle with a handle
-//! (benchmark issue, item 2; the paper's §2.3 tasks). Each has varied dimensions drawn from a
+//! (DESIGN.md §8; the paper's §2.3 tasks). Each has varied dimensions drawn from a
 //! seed, named parts (which one is the functional part), and a known task frame.
 //!
 //! Object frame: the table frame of the object's footprint (z up, origin on the table surface
@@ -67,7 +67,7 @@ impl TaskFrame {
 pub struct FunctionalPart {
     /// Part name (`leaf`, `rose`, `lever`, `cabinet`, `post`, `bar`, `body`, `handle`, ...).
     pub name: &'static str,
-    /// Whether a grasp on this part serves the task (issue 7's `task_part`).
+    /// Whether a grasp on this part serves the task (the part test of DESIGN.md §4 stage 11).
     pub functional: bool,
     pub shape: ObjectShape,
     pub pose: Pose,

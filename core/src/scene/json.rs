@@ -1,5 +1,5 @@
 //! The scene file: a small JSON document with the table, the objects and their poses, the camera
-//! and the seed. Poses are row-major 4x4 matrices (SPEC); the table also carries its plane
+//! and the seed. Poses are row-major 4x4 matrices (DESIGN.md §1); the table also carries its plane
 //! `{"normal", "d"}` (n·p + d = 0, n towards the objects) in the scene's frame, the form the
 //! `/evaluate` API takes. Cylinder and capsule axes are the object's local y axis.
 //!

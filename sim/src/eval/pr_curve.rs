@@ -2,7 +2,7 @@
 //! threshold sweeps the returned grasps of every scene at once; at each threshold, precision is
 //! the share of the grasps scoring at least that much which succeed, and recall the share of all
 //! scenes' ground-truth grasps covered by such a successful grasp ([`metrics::covers`]: the same
-//! object, within 2 cm and 30°, symmetry-aware, the SPEC coverage rule).
+//! object, within 2 cm and 30°, symmetry-aware, the coverage rule of DESIGN.md §7).
 //!
 //! Summaries follow PASCAL VOC (Everingham et al., IJCV 2010, §4.2): the interpolated precision
 //! at recall r is the largest precision at any threshold reaching recall ≥ r, and AP is the area

@@ -1,4 +1,4 @@
-//! The task benchmark of the paper's Fig. 9 (issue 7, item 3): per task, functional scenes of
+//! The task benchmark of the paper's Fig. 9: per task, functional scenes of
 //! random dimensions, pose, clutter and sensor noise, each planned by three arms of
 //! [`Pipeline::plan_with`] (the planner alone, + the scene constraints of eq. 2.12, + the task
 //! constraints of eq. 2.13 with registration: the full dual-constraint pipeline), every returned
@@ -43,7 +43,7 @@ pub const SEED_BASE: u64 = 800_000;
 /// Scenes per task the seed layout leaves room for.
 pub const MAX_SCENES: usize = 10_000;
 
-/// The three SPEC lighting levels; scene `i` is rendered at `NOISE_LEVELS[i % 3]`.
+/// The three lighting levels of DESIGN.md §8; scene `i` is rendered at `NOISE_LEVELS[i % 3]`.
 pub const NOISE_LEVELS: [NoiseLevel; 3] = [
     NoiseLevel::Normal,
     NoiseLevel::LowLight,
@@ -53,7 +53,8 @@ pub const NOISE_LEVELS: [NoiseLevel; 3] = [
 /// Clutter objects beside the functional object: 0 to this many, uniformly per scene.
 pub const MAX_DISTRACTORS: usize = 3;
 
-/// The issue's acceptance target for the full pipeline: precision ≥ 0.90 at recall 0.6.
+/// The target for the full pipeline: precision ≥ 0.90 at recall 0.6, above the paper's
+/// functional precision of > 0.88 at that recall (Fig. 9).
 pub const TARGET_RECALL: Real = 0.6;
 pub const TARGET_PRECISION: Real = 0.9;
 
@@ -312,7 +313,7 @@ impl ArmSummary {
         }
     }
 
-    /// Whether the issue's target holds: precision ≥ 0.90 at recall 0.6.
+    /// Whether the target holds: precision ≥ 0.90 at recall 0.6.
     pub fn meets_target(&self) -> bool {
         self.curve
             .precision_at_recall(TARGET_RECALL)

@@ -1,6 +1,6 @@
-//! Task success as the Fig. 9 benchmark judges it (issue 7, item 3): a returned grasp serves the
+//! Task success as the Fig. 9 benchmark judges it: a returned grasp serves the
 //! task when the evaluator's closing on the TRUE scene succeeds (collision-free, both pads on one
-//! object, force closure at μ ≤ the threshold, SPEC step 9), that object is a TRUE functional
+//! object, force closure at μ ≤ the threshold, DESIGN.md §7), that object is a TRUE functional
 //! part (the lever, the bar, the kettle's grip), and eq. 2.13's direction and torque hold against
 //! the TRUE task frame of the generated object, never the registered one the planner used.
 //!
@@ -9,8 +9,7 @@
 //! the shipped union meshes of `models/objects/` overlap at the joints, where parry's
 //! pseudo-normal inside test can be wrong (`scene::functional_model`). The parts are declared one
 //! rigid body ([`Evaluator::with_rigid_groups`]): a pad meeting the drawer bar and its post in
-//! the same step holds the pull, it is not wedged between two objects (which is what the
-//! evaluator said of the shipped drawer example's grasp before). A grasp succeeds for the task
+//! the same step holds the pull, it is not wedged between two objects. A grasp succeeds for the task
 //! when both pads' contacts lie on functional parts.
 //!
 //! The task ground truth is the evaluator's own antipodal sampler run on the functional parts

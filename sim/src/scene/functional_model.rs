@@ -8,7 +8,8 @@
 //! so that `/evaluate` can name the object by id. The parts overlap or touch where they join
 //! (the lever's neck runs into its rose, the rose sits on the leaf), so the mesh is not a single
 //! manifold: distances to its surface are exact, but parry's pseudo-normal inside test can be
-//! wrong inside the parts near a joint (the tests found the neck's center judged outside). `metadata` carries what the task filter needs, in the object frame (z up, origin on
+//! wrong inside the parts near a joint (the lever neck's center can be judged outside).
+//! `metadata` carries what the task filter needs, in the object frame (z up, origin on
 //! the support plane, functional side towards −y): the task frame, the lever-arm reference
 //! and every part with its exact primitive, pose and whether it is functional.
 

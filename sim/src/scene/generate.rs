@@ -1,6 +1,6 @@
 //! Procedural tabletop scenes, deterministic from a `u64` seed: 1–8 objects (primitives, YCB
 //! meshes of one split, or a mix: [`ObjectSource`]) in stable resting poses, not touching each
-//! other, and a camera looking at the table center (SPEC "Data", the benchmark issue). A YCB
+//! other, and a camera looking at the table center (DESIGN.md §8). A YCB
 //! object rests on one of its stable hull faces drawn by the face's probability
 //! ([`crate::scene::resting`]), at a uniform random yaw and position.
 //!

@@ -1,11 +1,11 @@
-//! The sensor noise of the simulated depth camera (SPEC "Sensor model"): Gaussian depth noise,
+//! The sensor noise of the simulated depth camera (DESIGN.md §8): Gaussian depth noise,
 //! random dropout, noise at depth discontinuities, and for strong light saturated patches.
 //!
 //! Choices (modelling parameters, not measurements):
 //! - Depth noise grows with the square of the depth, σ(z) = σ_level·(z / 0.7 m)², the law
 //!   measured for structured-light sensors (Khoshelham & Elberink, "Accuracy and resolution of
 //!   Kinect depth data", Sensors 12(2), 2012: random error ∝ z²). The reference 0.7 m is the middle
-//!   of the generator's camera distances (0.5–0.9 m), so SPEC's σ holds at the typical range.
+//!   of the generator's camera distances (0.5–0.9 m), so the σ of DESIGN.md §8 holds at the typical range.
 //!   The noise moves a point along its pixel's ray (only z changes before back-projection).
 //! - No return where the ray meets the surface at a grazing angle (|cos| below a threshold), as
 //!   active sensors lose the reflected pattern there.
@@ -27,7 +27,7 @@ pub const REFERENCE_DEPTH: Real = 0.7;
 /// Depth difference (m) between 4-neighbours that marks a discontinuity.
 pub const EDGE_JUMP: Real = 0.01;
 
-/// The paper's lighting levels mapped to sensor noise (SPEC), plus exact renders.
+/// The paper's lighting levels mapped to sensor noise (DESIGN.md §8), plus exact renders.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum NoiseLevel {
     /// Exact depth, no dropout.

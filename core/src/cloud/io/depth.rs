@@ -2,7 +2,7 @@
 //!
 //! Pixel (u, v) is column u, row v, with pixel centers at integer coordinates (the OpenCV and
 //! Open3D convention, in which cx, cy are given). A depth z in meters maps to the camera optical
-//! frame (+z forward, +x right, +y down; SPEC) by the pinhole model
+//! frame (+z forward, +x right, +y down; DESIGN.md §1) by the pinhole model
 //! x = (u - cx) z / fx, y = (v - cy) z / fy.
 //! Pixels without a valid depth (0, negative, NaN, Inf) become NaN points, so that the later
 //! sanitize step drops and counts them and an organized image keeps its row-major layout.
@@ -24,7 +24,7 @@ pub struct Intrinsics {
 }
 
 impl Intrinsics {
-    /// SPEC sensor: 640×480, fx = fy = 615, cx = 320, cy = 240.
+    /// The simulated sensor of DESIGN.md §8: 640×480, fx = fy = 615, cx = 320, cy = 240.
     pub const SPEC_CAMERA: Intrinsics = Intrinsics {
         fx: 615.0,
         fy: 615.0,

@@ -58,7 +58,7 @@ fn back_projects_a_known_pixel() {
     assert_eq!(raw.points.len(), 12);
     assert_eq!(raw.points[11], Point::new(1.5, 0.5, 2.0));
     assert!(raw.points[..11].iter().all(|p| p.x.is_nan()));
-    // The principal point of the SPEC camera looks straight down +z.
+    // The principal point of the default camera looks straight down +z.
     let mut depth = vec![0.0f32; 640 * 480];
     depth[240 * 640 + 320] = 0.75;
     let raw = decode(
