@@ -12,7 +12,7 @@ paths:
       - handlers
       summary: |-
         Scores grasps against known shapes (inline meshes, primitives, library objects by id) or a
-        cloud: per-grasp verdicts in request order and the SPEC metrics.
+        cloud: per-grasp verdicts in request order and the metrics of DESIGN.md §7.
       operationId: evaluate
       requestBody:
         content:
@@ -419,7 +419,7 @@ components:
       additionalProperties: false
     EvalMetrics:
       type: object
-      description: SPEC "Metrics" over the grasps ranked by score.
+      description: The metrics of DESIGN.md §7 over the grasps ranked by score.
       required:
       - grasps
       - successes
@@ -579,7 +579,7 @@ components:
           - number
           - 'null'
           format: double
-          description: Success needs force closure at this friction coefficient; default 0.8 (SPEC Metrics).
+          description: Success needs force closure at this friction coefficient; default 0.8 (DESIGN.md §7).
         grasps:
           type: array
           items:
@@ -799,7 +799,7 @@ components:
           description: τ = F·R (N·m).
     Gripper:
       type: object
-      description: Overrides of the default gripper geometry (m, kg); omitted fields keep the SPEC default.
+      description: Overrides of the default gripper geometry (m, kg); omitted fields keep the default of DESIGN.md §2.
       properties:
         finger_depth:
           type:
@@ -1361,7 +1361,7 @@ components:
           format: double
     Robot:
       type: object
-      description: The UR5 every returned grasp must be reachable by; omitted fields keep the SPEC default.
+      description: The UR5 every returned grasp must be reachable by; omitted fields keep their defaults (DESIGN.md §3).
       properties:
         camera_to_base:
           type:

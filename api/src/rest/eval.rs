@@ -37,7 +37,7 @@ pub struct EvaluateRequest {
     /// Overrides of the default gripper, as in `/plan`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gripper: Option<Gripper>,
-    /// Success needs force closure at this friction coefficient; default 0.8 (SPEC Metrics).
+    /// Success needs force closure at this friction coefficient; default 0.8 (DESIGN.md §7).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction_threshold: Option<f64>,
 }
@@ -176,7 +176,7 @@ pub struct Contact {
     pub object: Option<u32>,
 }
 
-/// SPEC "Metrics" over the grasps ranked by score.
+/// The metrics of DESIGN.md §7 over the grasps ranked by score.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EvalMetrics {

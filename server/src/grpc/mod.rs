@@ -116,9 +116,9 @@ where
 }
 
 /// tonic refuses a request message over `max_decoding_message_size` from its length prefix
-/// (before allocating it), but with OUT_OF_RANGE; the contract (SPEC, STYLE "Errors") says
-/// RESOURCE_EXHAUSTED for size, as the HTTP side's 413. The refusal is a trailers-only response,
-/// so the status is in the headers, where this rewrites it (message unchanged).
+/// (before allocating it), but with OUT_OF_RANGE; DESIGN.md §9 says RESOURCE_EXHAUSTED for
+/// size, as the HTTP side's 413. The refusal is a trailers-only response, so the status is in
+/// the headers, where this rewrites it (message unchanged).
 pub fn oversize_is_resource_exhausted<B>(mut response: http::Response<B>) -> http::Response<B> {
     let headers = response.headers_mut();
     let out_of_range = headers

@@ -35,7 +35,7 @@ pub async fn plan(
 }
 
 /// Scores grasps against known shapes (inline meshes, primitives, library objects by id) or a
-/// cloud: per-grasp verdicts in request order and the SPEC metrics.
+/// cloud: per-grasp verdicts in request order and the metrics of DESIGN.md §7.
 #[utoipa::path(
     post,
     path = "/evaluate",
