@@ -1,5 +1,5 @@
 """onnxruntime latency of exported models, one thread, B = 1 (a proxy: tract is what serves;
-NOTES-network.md measured tract at ~1.5-2.5x onnxruntime for these graphs).
+docs/DESIGN.md §5: tract measured at ~1.5-2.5x onnxruntime for these graphs).
 
     /work/venv-train/bin/python models/train/bench_ort.py models/grasp_net.onnx [--n 1024] [--runs 40]
 """

@@ -7,7 +7,7 @@
 - L_pose, on positive points only (label_score = 1 and label_count > 0), the minimum over the
   point's valid label grasps g of  ||b_hat - b_g|| (m)  +  angle(R_hat, R_g)  (rad),  where the angle is
   also minimized over R_g and R_g.Rz(pi): a parallel gripper is the same grasp turned by 180 deg
-  about its approach axis (SPEC "Conventions"); the base point lies on that axis, so it is invariant.
+  about its approach axis (docs/DESIGN.md §2); the base point lies on that axis, so it is invariant.
 - L_width: |w_hat - w_g*| / 0.085 for the grasp g* that attains the pose minimum (normalized by the
   max opening, so it is dimensionless like the angle).
 """

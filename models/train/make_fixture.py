@@ -1,6 +1,6 @@
 """Writes the network golden fixture: one data sample's graph inputs at N = 1024 and
 onnxruntime's outputs for a given ONNX model, so that a Rust test can run the same model through
-tract and compare (tolerance 1e-4, issue 4).
+tract and compare (tolerance 1e-4).
 
     /work/venv-train/bin/python models/train/make_fixture.py --model models/grasp_net.onnx \
         --data /work/data/train-v1 [--sample 0] [--out core/tests/fixtures/network]

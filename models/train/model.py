@@ -2,7 +2,7 @@
 
 Geometry (FPS, ball query, 3-NN) is computed in Rust and fed as inputs (models/NETWORK_CONTRACT.md);
 this graph only gathers, multiplies and pools, which is what tract runs well
-(../shared/NOTES-network.md). Shapes, with c(x) = the width-scaled channel count:
+(docs/DESIGN.md §5). Shapes, with c(x) = the width-scaled channel count:
 
     xyz, normals [B, N, 3]
     SA1  (eq. 2.6, r1, K1): N -> S1 = N/2 centroids, MLP (c64, c64, 128), max over K1 -> [B, S1, 128]
@@ -13,7 +13,7 @@ this graph only gathers, multiplies and pools, which is what tract runs well
     FP1  3-NN interpolation S1 -> N, + (xyz, normals) skip, MLP (c128, 64) -> [B, N, 64] (eq. 2.7)
     heads (per point, c64 hidden): score (sigmoid), base_offset, quat (unit), width (sigmoid x 0.085)
 
-Measured advice followed (NOTES-network.md): neighbor max-pool as log2(K) pairwise maximums of
+Measured advice followed (docs/DESIGN.md §5): neighbor max-pool as log2(K) pairwise maximums of
 halves; a Linear over [global || per-point] (and over any concatenation) split into added Linears;
 no batch offsets inside the graph (indices arrive offset into the flattened batch); the first SA
 linear layer applied per point before grouping, where it is exact:
@@ -27,7 +27,7 @@ import torch.nn.functional as F
 from torch import nn
 
 CONTRACT_VERSION = 2
-# Default gripper max opening (SPEC "Conventions"): the width head is sigmoid x this.
+# Default gripper max opening (docs/DESIGN.md §2): the width head is sigmoid x this.
 MAX_WIDTH = 0.085
 # Output scale of base_offset (m): the base point is 0.035 m behind the TCP, which sits between
 # fingers up to 0.0425 m away, so offsets are a few centimeters; the head predicts offset / 0.05.
@@ -47,7 +47,7 @@ def channels(base: int, width: float) -> int:
 class SplitLinear(nn.Module):
     """One Linear over the concatenation of its inputs, stored and applied as a sum of per-input
     Linears (one bias): identical maths, but no Concat and no broadcast-then-concat, which tract's
-    declutter pass fails to load (NOTES-network.md)."""
+    declutter pass fails to load (docs/DESIGN.md §5)."""
 
     def __init__(self, in_sizes: list[int], out_size: int):
         super().__init__()
@@ -71,7 +71,7 @@ def gather_rows(table: torch.Tensor, idx: torch.Tensor, c: int) -> torch.Tensor:
 
 def max_over_neighbors(x: torch.Tensor, k: int) -> torch.Tensor:
     """Max over dim 2 (the K neighbors) of [B, S, K, C] as pairwise maximums of halves (log2 K
-    Max ops instead of one ReduceMax: 35-40% faster in tract, NOTES-network.md). For odd sizes the
+    Max ops instead of one ReduceMax: 35-40% faster in tract, docs/DESIGN.md §5). For odd sizes the
     halves overlap by one row, which max tolerates. `k` is a Python int (fixed in the graph)."""
     while k > 1:
         h = (k + 1) // 2

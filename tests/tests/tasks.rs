@@ -1,4 +1,4 @@
-//! `/plan` with the functional tasks end to end (issue 7): each built-in task on its shipped
+//! `/plan` with the functional tasks end to end (DESIGN.md §4 stages 8 and 11): each built-in task on its shipped
 //! example scene returns grasps that serve the task on the TRUE object over REST and gRPC (the
 //! same grasps), every grasp explains itself, the task frame and registration are reported; an
 //! unknown task, a custom task with a zero-length axis and θ_max out of range are 4xx /

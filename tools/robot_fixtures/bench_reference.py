@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Speed (and agreement) of core::robot against roboticstoolbox-python on the same inputs, in one
-run (issue 6, acceptance "Benchmark"):
+run:
 
 - IK per pose: graspd's closed-form `inverse_flange` (all up to 8 solutions) against the toolbox's
   numerical `ikine_LM` (one solution per call, Levenberg-Marquardt from the start state), on
@@ -33,7 +33,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 OUT_DIR = ROOT / "target" / "robot_bench"
 DT = 1e-3
 STANDBY = np.array([0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0])
-# core::robot defaults (SPEC; ur5.rs, trajectory.rs): limits, tool, approach, dwell.
+# core::robot defaults (docs/DESIGN.md §3; ur5.rs, trajectory.rs): limits, tool, approach, dwell.
 V_MAX, A_MAX = math.pi, 1.4
 TCP_OFFSET, APPROACH, DWELL = 0.145, 0.10, 0.5
 PEAK_V, PEAK_A = 15.0 / 8.0, 10.0 / math.sqrt(3.0)
