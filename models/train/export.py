@@ -8,7 +8,8 @@ Legacy TorchScript exporter at opset 17 (dynamo=False): the most reliable path i
 a +1e-8 guard). Dynamic B and N (and S1, S2 with them); K1, K2 are fixed by the checkpoint.
 After export, onnxruntime is run against PyTorch on a real data batch (when --data is given) and
 on random-index batches at N = 512, 720, 1024, and must agree to 1e-4 (the w100 run of train-v2
-measured 3.1e-5 on the data batch). The contract version, geometry (r, K), width and parameter count are written as ONNX metadata_props.
+measured 3.1e-5 on the data batch). The contract version, geometry (r, K), width and parameter
+count are written as ONNX metadata_props.
 """
 
 from __future__ import annotations
