@@ -1,4 +1,4 @@
-//! Acceptance check of the walking skeleton on the shipped example scene: every grasp the pipeline
+//! The pipeline on the shipped example scene: every grasp the pipeline
 //! returns is collision-free against the scene's true shapes (table and objects) under the gripper
 //! model, and its two pads close onto opposing surfaces of one object.
 

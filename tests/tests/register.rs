@@ -1,5 +1,5 @@
 //! `/register` and `Register` end to end: an inline model found in a view of it, the same answer
-//! over both transports, and the refusals of the issue: unknown model id (404 / NOT_FOUND), empty
+//! over both transports, and its refusals: unknown model id (404 / NOT_FOUND), empty
 //! scene (400 / INVALID_ARGUMENT), a model over the size limit (413 / RESOURCE_EXHAUSTED), and a
 //! scene without the object (200, low fitness).
 

@@ -35,7 +35,7 @@ def mlp(sizes):
 
 def max_over_k(x):
     """Max over dim 2 (K, a power of two) as log2(K) pairwise maxima of halves: tract runs this
-    far faster than a reduce (NOTES-network.md)."""
+    far faster than a reduce (docs/DESIGN.md §5)."""
     while x.shape[2] > 1:
         h = x.shape[2] // 2
         x = torch.maximum(x[:, :, :h], x[:, :, h:])

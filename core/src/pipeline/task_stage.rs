@@ -147,8 +147,7 @@ pub fn focus_samples(
 /// lie in the plane the hands turn in), skipped where the normal runs along f_req; and made ⟂
 /// the registered part's long axis too, where that is not f_req (the drawer's bar): kNN normals
 /// on a 10–14 mm bar lean along it, and a closing axis 13–30° off perpendicular to a bar puts
-/// the pads on its opposite ends, which fails force closure at μ = 0.8 (the task benchmark's
-/// drawer grasps before this).
+/// the pads on its opposite ends, which fails force closure at μ = 0.8.
 pub fn task_axes(
     geometry: &TaskGeometry,
     samples: &[usize],
