@@ -799,7 +799,7 @@ components:
           description: τ = F·R (N·m).
     Gripper:
       type: object
-      description: Overrides of the default gripper geometry (m, kg); omitted fields keep the default of DESIGN.md §2.
+      description: Overrides of the default gripper geometry (m, kg; DESIGN.md §2); omitted fields keep it.
       properties:
         finger_depth:
           type:
@@ -1361,7 +1361,7 @@ components:
           format: double
     Robot:
       type: object
-      description: The UR5 every returned grasp must be reachable by; omitted fields keep their defaults (DESIGN.md §3).
+      description: The UR5 every returned grasp must be reachable by (DESIGN.md §3); omitted fields keep defaults.
       properties:
         camera_to_base:
           type:

@@ -76,8 +76,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         slow.max_joint_acceleration /= 2.0;
         let slow_plan =
             plan_pick(&slow, &in_base, &request.robot.joint_state, &config)?.ok_or("reachable")?;
-        // The standby pose faces base −x, the default camera looks at +x: the same start turned by π
-        // about joint 1 faces the workspace.
+        // The standby pose faces base −x, the default camera looks at +x: the same start turned by
+        // π about joint 1 faces the workspace.
         let mut facing = request.robot.joint_state;
         facing[0] += std::f64::consts::PI;
         let near = plan_pick(&model, &in_base, &facing, &config)?.ok_or("reachable")?;

@@ -29,8 +29,8 @@ pub struct GripperGeometry {
 }
 
 impl Default for GripperGeometry {
-    /// DESIGN.md §2 defaults: opening 0.085 m; fingers 0.010 × 0.022 × 0.045 spanning z ∈ [−0.035, 0.010];
-    /// palm z ∈ [−0.055, −0.035]; 0.925 kg (Robotiq 2F-85 datasheet mass).
+    /// DESIGN.md §2 defaults: opening 0.085 m; fingers 0.010 × 0.022 × 0.045 spanning z ∈ [−0.035,
+    /// 0.010]; palm z ∈ [−0.055, −0.035]; 0.925 kg (Robotiq 2F-85 datasheet mass).
     fn default() -> Self {
         Self {
             max_width: 0.085,
@@ -230,8 +230,9 @@ impl GripperGeometry {
         }
     }
 
-    /// Left finger, right finger and palm opened to `width`, in the TCP frame (DESIGN.md §2: fingers at
-    /// x = ±w/2 measured at the inner pad faces, z ∈ [palm face, finger tip]; palm below the face).
+    /// Left finger, right finger and palm opened to `width`, in the TCP frame (DESIGN.md §2:
+    /// fingers at x = ±w/2 measured at the inner pad faces, z ∈ [palm face, finger tip]; palm below
+    /// the face).
     pub fn parts(&self, width: Real) -> [OrientedBox; 3] {
         self.local_parts(width).map(LocalBox::to_oriented)
     }

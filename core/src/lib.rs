@@ -1,8 +1,8 @@
 //! graspd's core: every algorithm of the grasp-planning pipeline as plain synchronous Rust.
 //!
-//! Conventions (`docs/DESIGN.md` §1–§2): meters, radians, seconds; camera optical frame (+z forward,
-//! +x right, +y down); grasp frame with +z the approach and +x the closing direction, origin
-//! between the finger pads.
+//! Conventions (`docs/DESIGN.md` §1–§2): meters, radians, seconds; camera optical frame (+z
+//! forward, +x right, +y down); grasp frame with +z the approach and +x the closing direction,
+//! origin between the finger pads.
 //!
 //! No networking, no async, no serialization formats of the transports: the server and the
 //! proto crate convert their wire types into the domain types defined here.

@@ -1,5 +1,5 @@
-//! Selection (DESIGN.md §4 stage 12): best score first, greedy non-maximum suppression of near-duplicates,
-//! then the top k.
+//! Selection (DESIGN.md §4 stage 12): best score first, greedy non-maximum suppression of
+//! near-duplicates, then the top k.
 //!
 //! Two grasps are duplicates when their centers are closer than `min_distance` and their
 //! orientations closer than `min_angle`, with T and T·Rz(π) the same orientation (a parallel

@@ -1,5 +1,5 @@
-//! The evaluator's cost: 50 grasps on a 5-object generated scene (it runs inside
-//! `/evaluate`, so it must stay within milliseconds), the cloud variant on the same grasps, and ground-truth sampling.
+//! The evaluator's cost: 50 grasps on a 5-object generated scene (it runs inside `/evaluate`, so it
+//! must stay within milliseconds), the cloud variant on the same grasps, and ground-truth sampling.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_core::cloud::PointCloud;

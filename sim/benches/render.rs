@@ -1,4 +1,5 @@
-//! Depth rendering of a generated 5-object scene at the simulated sensor's resolution (640×480, DESIGN.md §8).
+//! Depth rendering of a generated 5-object scene at the simulated sensor's resolution (640×480,
+//! DESIGN.md §8).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_sim::scene::{GeneratorConfig, NoiseLevel, generate, render};

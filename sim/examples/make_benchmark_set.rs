@@ -16,12 +16,12 @@
 //! - `occlusion`: [`OCCLUSION_SCENES`] scenes of 3–5 YCB TEST objects, each at 0/25/50/75 %
 //!   visible-surface loss of the object nearest the table center (Fig. 10).
 //!
-//! Each render is a 16-bit PNG in millimeters (DESIGN.md §4 stage 1), cropped to the objects' pixels plus
-//! [`CROP_MARGIN_PX`] (intrinsics shifted to match), so that the set stays small enough to commit.
-//! Ground truth: the evaluator's own antipodal sampler (`eval::ground_truth`, default config) on
-//! the camera-frame scene; objects the camera sees on fewer than [`MIN_VISIBLE_PIXELS`] pixels
-//! get none (recall counts what the camera can see), and at most [`MAX_GT_PER_OBJECT`] are kept
-//! per object, evenly through the sampler's order. The robot base stands on the table at
+//! Each render is a 16-bit PNG in millimeters (DESIGN.md §4 stage 1), cropped to the objects'
+//! pixels plus [`CROP_MARGIN_PX`] (intrinsics shifted to match), so that the set stays small enough
+//! to commit. Ground truth: the evaluator's own antipodal sampler (`eval::ground_truth`, default
+//! config) on the camera-frame scene; objects the camera sees on fewer than [`MIN_VISIBLE_PIXELS`]
+//! pixels get none (recall counts what the camera can see), and at most [`MAX_GT_PER_OBJECT`] are
+//! kept per object, evenly through the sampler's order. The robot base stands on the table at
 //! [`ROBOT_BASE_IN_TABLE`], facing +x, and each entry carries the resulting `camera_to_base`.
 
 use std::collections::BTreeMap;

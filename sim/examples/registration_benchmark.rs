@@ -1,12 +1,11 @@
-//! Registration accuracy and speed on synthetic partial views (DESIGN.md §6):
-//! each functional object model (door lever, drawer pull, kettle at nominal size) at a random
-//! pose on the table, rendered by the benchmark's camera at each noise level of DESIGN.md §8, with 0/25/50%
-//! of its visible surface removed, prepared by `registration::prepare_scene` (3 mm voxels, RANSAC
-//! table removal with a depth-scaled margin, speckle components, kNN normals), then PPF + ICP.
-//! Prints a Markdown table and, with `--export DIR`, writes every case (scene and model clouds
-//! with normals, true pose, our pose and stage times, the table normal) for
-//! `tools/registration_reference/`, which runs OpenCV's `ppf_match_3d` and Open3D's ICP on the
-//! very same inputs.
+//! Registration accuracy and speed on synthetic partial views (DESIGN.md §6): each functional
+//! object model (door lever, drawer pull, kettle at nominal size) at a random pose on the table,
+//! rendered by the benchmark's camera at each noise level of DESIGN.md §8, with 0/25/50% of its
+//! visible surface removed, prepared by `registration::prepare_scene` (3 mm voxels, RANSAC table
+//! removal with a depth-scaled margin, speckle components, kNN normals), then PPF + ICP. Prints a
+//! Markdown table and, with `--export DIR`, writes every case (scene and model clouds with normals,
+//! true pose, our pose and stage times, the table normal) for `tools/registration_reference/`,
+//! which runs OpenCV's `ppf_match_3d` and Open3D's ICP on the very same inputs.
 //!
 //! `cargo run -p grasp-sim --release --example registration_benchmark -- --trials 10 [--export DIR]`
 //!

@@ -1,10 +1,10 @@
-//! The task benchmark of the paper's Fig. 9, in process: per task (door
-//! handle, drawer pull, kettle handle) `--scenes` functional scenes (random dimensions and pose,
-//! 0–3 primitive distractors, the three noise levels of DESIGN.md §8 in turn; seeds 800 000 + 10 000·task +
-//! scene), each planned by the three arms (planner alone, + scene constraints, full
-//! dual-constraint pipeline) with each `--planner`, every returned grasp judged by the evaluator
-//! against the TRUE scene and task frame (`grasp_sim::eval::task_benchmark`). Writes
-//! `report.md` and one precision–recall SVG per task to `--out`, and prints the report.
+//! The task benchmark of the paper's Fig. 9, in process: per task (door handle, drawer pull, kettle
+//! handle) `--scenes` functional scenes (random dimensions and pose, 0–3 primitive distractors, the
+//! three noise levels of DESIGN.md §8 in turn; seeds 800 000 + 10 000·task + scene), each planned
+//! by the three arms (planner alone, + scene constraints, full dual-constraint pipeline) with each
+//! `--planner`, every returned grasp judged by the evaluator against the TRUE scene and task frame
+//! (`grasp_sim::eval::task_benchmark`). Writes `report.md` and one precision–recall SVG per task to
+//! `--out`, and prints the report.
 //!
 //! `cargo run -p grasp-sim --release --example task_benchmark -- --scenes 10 --planner
 //! geometric,network --model models/grasp_net.onnx --out docs/bench/task`

@@ -1,6 +1,6 @@
 //! A deterministic test scene: a 6 × 6 × 10 cm box standing on a table 0.75 m in front of the
-//! camera (camera frame of DESIGN.md §1: +z forward). Coordinates are f32 values so that REST (JSON f64) and
-//! gRPC (f32) carry exactly the same cloud.
+//! camera (camera frame of DESIGN.md §1: +z forward). Coordinates are f32 values so that REST (JSON
+//! f64) and gRPC (f32) carry exactly the same cloud.
 
 use grasp_api::pb;
 use serde_json::{Value, json};

@@ -1,7 +1,7 @@
-//! The robot stage (DESIGN.md §3) over both transports: every grasp `/plan` returns carries the UR5's joint
-//! solution, energy and duration (and, on request, its trajectory); a camera_to_base that is not
-//! a rigid transform, a bad joint state, tool offset or trajectory rate is refused; energy
-//! breaks near-ties when asked to.
+//! The robot stage (DESIGN.md §3) over both transports: every grasp `/plan` returns carries the
+//! UR5's joint solution, energy and duration (and, on request, its trajectory); a camera_to_base
+//! that is not a rigid transform, a bad joint state, tool offset or trajectory rate is refused;
+//! energy breaks near-ties when asked to.
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;

@@ -1,8 +1,8 @@
-//! `/plan` with the functional tasks end to end (DESIGN.md §4 stages 8 and 11): each built-in task on its shipped
-//! example scene returns grasps that serve the task on the TRUE object over REST and gRPC (the
-//! same grasps), every grasp explains itself, the task frame and registration are reported; an
-//! unknown task, a custom task with a zero-length axis and θ_max out of range are 4xx /
-//! INVALID_ARGUMENT with a message naming the field.
+//! `/plan` with the functional tasks end to end (DESIGN.md §4 stages 8 and 11): each built-in task
+//! on its shipped example scene returns grasps that serve the task on the TRUE object over REST and
+//! gRPC (the same grasps), every grasp explains itself, the task frame and registration are
+//! reported; an unknown task, a custom task with a zero-length axis and θ_max out of range are 4xx
+//! / INVALID_ARGUMENT with a message naming the field.
 
 use grasp_api::pb;
 use grasp_core::scene::FunctionalKind;

@@ -7,11 +7,11 @@ requirements.txt beside this file): `DHRobot.fkine` for forward kinematics and `
 (recursive Newton-Euler) for joint torques. The energy of the trajectory is eq. 3.2 of the
 paper evaluated here with numpy.
 
-The DHRobot is built explicitly from graspd's table (docs/DESIGN.md §3; UR's published DH, masses and
-centers of mass; ur_description cylinder inertias; the gripper as a 0.925 kg point mass at the
-TCP lumped into link 6), because the toolbox's own `rtb.models.DH.UR5()` differs from UR's
-published table in d1, in the sign of link 5's center of mass and in m6, and carries no
-inertias. The differences are printed and recorded in the fixture.
+The DHRobot is built explicitly from graspd's table (docs/DESIGN.md §3; UR's published DH, masses
+and centers of mass; ur_description cylinder inertias; the gripper as a 0.925 kg point mass at the
+TCP lumped into link 6), because the toolbox's own `rtb.models.DH.UR5()` differs from UR's published
+table in d1, in the sign of link 5's center of mass and in m6, and carries no inertias. The
+differences are printed and recorded in the fixture.
 
 Usage (CI has no Python; the fixture is committed):
     python3 -m venv /work/venv-rtb

@@ -101,7 +101,7 @@ pub struct Depth {
     pub depth_scale: f64,
 }
 
-/// Overrides of the default gripper geometry (m, kg); omitted fields keep the default of DESIGN.md §2.
+/// Overrides of the default gripper geometry (m, kg; DESIGN.md §2); omitted fields keep it.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Gripper {

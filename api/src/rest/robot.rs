@@ -8,7 +8,7 @@ use utoipa::ToSchema;
 
 use crate::fields;
 
-/// The UR5 every returned grasp must be reachable by; omitted fields keep their defaults (DESIGN.md §3).
+/// The UR5 every returned grasp must be reachable by (DESIGN.md §3); omitted fields keep defaults.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Robot {

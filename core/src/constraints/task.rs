@@ -11,7 +11,7 @@ use crate::grasp::Grasp;
 use crate::math::{Real, UnitVector, Vector};
 use crate::scene::functional::{FunctionalKind, TaskFrame};
 
-/// Default permitted deviation θ_max between f_j and f_req (the paper's default, DESIGN.md §4 stage 11).
+/// Default permitted deviation θ_max between f_j and f_req (the paper's; DESIGN.md §4 stage 11).
 pub const DEFAULT_THETA_MAX_DEG: Real = 30.0;
 
 /// Force a person may need to operate a control: 5 lbf = 22.2 N, the ADA Standards for

@@ -1,6 +1,6 @@
-//! The third condition of the task filter (eq. 2.13, DESIGN.md §4 stage 11): the grasp holds the functional
-//! part (the lever, not the door leaf; the bar, not the cabinet; the handle grip, not the kettle
-//! body), judged against the registered model's part labels placed in the cloud frame.
+//! The third condition of the task filter (eq. 2.13, DESIGN.md §4 stage 11): the grasp holds the
+//! functional part (the lever, not the door leaf; the bar, not the cabinet; the handle grip, not
+//! the kettle body), judged against the registered model's part labels placed in the cloud frame.
 
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
 use crate::scene::functional::FunctionalObject;

@@ -230,10 +230,10 @@ pub fn compute(
     })
 }
 
-/// Whether the successful prediction `grasp` on `object` (`None`: an unlabeled cloud, any
-/// object) covers the ground-truth grasp `gt` (the coverage of DESIGN.md §7): the same object, centers within
-/// `coverage_distance` and a symmetric rotation angle within `coverage_angle`. The one matching
-/// rule of coverage here and of the task benchmark's recall (`grasp_sim::eval::pr_curve`).
+/// Whether the successful prediction `grasp` on `object` (`None`: an unlabeled cloud, any object)
+/// covers the ground-truth grasp `gt` (the coverage of DESIGN.md §7): the same object, centers
+/// within `coverage_distance` and a symmetric rotation angle within `coverage_angle`. The one
+/// matching rule of coverage here and of the task benchmark's recall (`grasp_sim::eval::pr_curve`).
 pub fn covers(
     config: &MetricsConfig,
     grasp: &Grasp,

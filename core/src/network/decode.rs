@@ -1,5 +1,5 @@
-//! Network outputs → candidate grasps (models/NETWORK_CONTRACT.md, "Decoding"): rotation from
-//! the quaternion, TCP origin from the predicted grasp base point (DESIGN.md §2: base_point = origin −
+//! Network outputs → candidate grasps (models/NETWORK_CONTRACT.md, "Decoding"): rotation from the
+//! quaternion, TCP origin from the predicted grasp base point (DESIGN.md §2: base_point = origin −
 //! 0.035·z with the default gripper, i.e. the palm face), width as predicted. The candidates then
 //! go through the same eq. 2.12 scene filter and NMS as the geometric planner's.
 
@@ -179,7 +179,7 @@ mod tests {
         assert_eq!(grasps.len(), 1);
         assert_eq!(grasps[0].contact, inp.points[3]);
         let grasp = grasps[0].grasp;
-        // The base point is the point plus the offset, and the base point of the grasp (DESIGN.md §2).
+        // The base point is the point plus the offset, and the grasp's base point (DESIGN.md §2).
         let base = inp.points[3] + Vector::new(0.0, 0.0, -0.02);
         assert!((grasp.base_point(&g) - base).norm() < 1e-6);
         // Rx(90°) takes z to −y: the origin is 0.035 m from the base along −y.

@@ -1,5 +1,5 @@
-//! The robot part of `/plan` (DESIGN.md §3, §4 stage 13): the request's robot (where the camera sits
-//! relative to the UR5 base, the arm's current joints, the tool offset) and the reachability
+//! The robot part of `/plan` (DESIGN.md §3, §4 stage 13): the request's robot (where the camera
+//! sits relative to the UR5 base, the arm's current joints, the tool offset) and the reachability
 //! check that attaches a joint solution, energy (eq. 3.2) and duration to each returned grasp.
 
 use crate::error::{Error, Result};
@@ -35,8 +35,8 @@ pub struct RobotRequest {
     pub trajectory_rate_hz: Option<Real>,
 }
 
-/// The default camera (DESIGN.md §1): 0.75 m above the base plane at (0.45, 0, 0.75), looking straight
-/// down; rows (0, −1, 0 | 0.45), (−1, 0, 0 | 0), (0, 0, −1 | 0.75).
+/// The default camera (DESIGN.md §1): 0.75 m above the base plane at (0.45, 0, 0.75), looking
+/// straight down; rows (0, −1, 0 | 0.45), (−1, 0, 0 | 0), (0, 0, −1 | 0.75).
 pub fn default_camera_to_base() -> Pose {
     let r = na::Matrix3::new(0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
     Pose::from_parts(

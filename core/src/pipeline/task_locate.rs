@@ -1,5 +1,5 @@
-//! Placing a functional task in the scene (DESIGN.md §4 stage 8): the request's explicit frame, or the
-//! registration (PPF + ICP, eqs. 2.8–2.11) of the task's object model in the pipeline's already
+//! Placing a functional task in the scene (DESIGN.md §4 stage 8): the request's explicit frame, or
+//! the registration (PPF + ICP, eqs. 2.8–2.11) of the task's object model in the pipeline's already
 //! prepared object cloud, followed by a refinement of the functional part alone.
 //!
 //! Why the second step: the model library holds one nominal object per task, while real doors,

@@ -46,8 +46,8 @@ pub struct RegistrationConfig {
     /// that a good prior wins where the votes fail.
     pub init_pose: Option<Pose>,
     /// The camera position in the scene frame, for visibility-aware ICP (see
-    /// [`IcpConfig::viewpoint`]); the origin for clouds in the camera frame (DESIGN.md §1), `None` to
-    /// pair every model point as plain ICP does.
+    /// [`IcpConfig::viewpoint`]); the origin for clouds in the camera frame (DESIGN.md §1), `None`
+    /// to pair every model point as plain ICP does.
     pub viewpoint: Option<Point>,
 }
 

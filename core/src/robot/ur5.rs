@@ -149,9 +149,9 @@ pub const DEFAULT_TCP_OFFSET: Real = 0.145;
 pub const DEFAULT_GRIPPER_MASS: Real = 0.925;
 
 impl RobotModel {
-    /// The UR5 CB3 with the default gripper of DESIGN.md §2. The gripper is modelled as a point mass at the
-    /// TCP: it puts the whole 0.925 kg at the far end of its 0.145 m, which bounds the real
-    /// gripper's torques from above (its center of mass is nearer the flange).
+    /// The UR5 CB3 with the default gripper of DESIGN.md §2. The gripper is modelled as a point
+    /// mass at the TCP: it puts the whole 0.925 kg at the far end of its 0.145 m, which bounds the
+    /// real gripper's torques from above (its center of mass is nearer the flange).
     pub fn ur5() -> Self {
         Self {
             dh: ur5_dh(),

@@ -41,7 +41,8 @@ pub struct Table {
 }
 
 impl Table {
-    /// The top surface as a plane n·p + d = 0, n pointing to the objects (the `table` of `/evaluate`'s scene).
+    /// The top surface as a plane n·p + d = 0, n pointing to the objects (the `table` of
+    /// `/evaluate`'s scene).
     pub fn plane(&self) -> Plane {
         let normal = UnitVector::new_normalize(self.pose.rotation * Vector::z());
         Plane::through(&Point::from(self.pose.translation.vector), normal)

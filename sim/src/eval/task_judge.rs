@@ -4,13 +4,13 @@
 //! part (the lever, the bar, the kettle's grip), and eq. 2.13's direction and torque hold against
 //! the TRUE task frame of the generated object, never the registered one the planner used.
 //!
-//! The scene is judged part by part: the generator's primitives (the lever, its neck, its rose,
-//! the leaf) are separate objects, so the closing simulation's inside tests are exact on each;
-//! the shipped union meshes of `models/objects/` overlap at the joints, where parry's
-//! pseudo-normal inside test can be wrong (`scene::functional_model`). The parts are declared one
-//! rigid body ([`Evaluator::with_rigid_groups`]): a pad meeting the drawer bar and its post in
-//! the same step holds the pull, it is not wedged between two objects. A grasp succeeds for the task
-//! when both pads' contacts lie on functional parts.
+//! The scene is judged part by part: the generator's primitives (the lever, its neck, its rose, the
+//! leaf) are separate objects, so the closing simulation's inside tests are exact on each; the
+//! shipped union meshes of `models/objects/` overlap at the joints, where parry's pseudo-normal
+//! inside test can be wrong (`scene::functional_model`). The parts are declared one rigid body
+//! ([`Evaluator::with_rigid_groups`]): a pad meeting the drawer bar and its post in the same step
+//! holds the pull, it is not wedged between two objects. A grasp succeeds for the task when both
+//! pads' contacts lie on functional parts.
 //!
 //! The task ground truth is the evaluator's own antipodal sampler run on the functional parts
 //! only, each sampled grasp kept when it passes the same judgement.

@@ -2,10 +2,10 @@
 //! random dropout, noise at depth discontinuities, and for strong light saturated patches.
 //!
 //! Choices (modelling parameters, not measurements):
-//! - Depth noise grows with the square of the depth, σ(z) = σ_level·(z / 0.7 m)², the law
-//!   measured for structured-light sensors (Khoshelham & Elberink, "Accuracy and resolution of
-//!   Kinect depth data", Sensors 12(2), 2012: random error ∝ z²). The reference 0.7 m is the middle
-//!   of the generator's camera distances (0.5–0.9 m), so the σ of DESIGN.md §8 holds at the typical range.
+//! - Depth noise grows with the square of the depth, σ(z) = σ_level·(z / 0.7 m)², the law measured
+//!   for structured-light sensors (Khoshelham & Elberink, "Accuracy and resolution of Kinect depth
+//!   data", Sensors 12(2), 2012: random error ∝ z²). The reference 0.7 m is the middle of the
+//!   generator's camera distances (0.5–0.9 m), so the σ of DESIGN.md §8 holds at the typical range.
 //!   The noise moves a point along its pixel's ray (only z changes before back-projection).
 //! - No return where the ray meets the surface at a grazing angle (|cos| below a threshold), as
 //!   active sensors lose the reflected pattern there.
