@@ -1,4 +1,4 @@
-//! Acceptance check of the walking skeleton on the shipped example scene: every grasp the pipeline
+//! The pipeline on the shipped example scene: every grasp the pipeline
 //! returns is collision-free against the scene's true shapes (table and objects) under the gripper
 //! model, and its two pads close onto opposing surfaces of one object.
 
@@ -123,7 +123,7 @@ fn planning_is_deterministic_for_a_seed() {
     }
 }
 
-/// SPEC step 8: every returned grasp is reachable by the UR5 from its standby pose; its joints put
+/// DESIGN.md §3: every returned grasp is reachable by the UR5 from its standby pose; its joints put
 /// the TCP exactly on the grasp in the base frame and its pick costs energy.
 #[test]
 fn every_returned_grasp_carries_a_ur5_solution_that_reaches_it() {
