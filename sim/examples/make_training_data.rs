@@ -204,7 +204,7 @@ fn process_scene(args: &Args, seed: u64) -> grasp_core::Result<SceneResult> {
         let camera = if view == 0 {
             scene.camera
         } else {
-            Camera::spec(draw_camera_pose(&mut rng, &generator))
+            Camera::simulated_sensor(draw_camera_pose(&mut rng, &generator))
         };
         let level = LEVELS[rng.below(LEVELS.len())];
         let noise_seed = rng.next_u64();

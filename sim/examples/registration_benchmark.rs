@@ -87,7 +87,7 @@ fn view_scene(object: &FunctionalObject, rng: &mut SplitMix64) -> (Scene, Pose) 
             half_extents: Vector::from(TABLE_HALF_EXTENTS),
         },
         objects: object.place(&pose, 1),
-        camera: Camera::spec(look_at(&eye, &target)),
+        camera: Camera::simulated_sensor(look_at(&eye, &target)),
     };
     (scene, pose)
 }

@@ -16,7 +16,7 @@ pub fn scene(objects: Vec<SceneObject>) -> Scene {
             half_extents: Vector::new(0.5, 0.4, 0.02),
         },
         objects,
-        camera: Camera::spec(Pose::from_parts(
+        camera: Camera::simulated_sensor(Pose::from_parts(
             Vector::new(0.0, 0.0, 0.6).into(),
             Rotation::from_axis_angle(&Vector::x_axis(), PI),
         )),

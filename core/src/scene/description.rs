@@ -70,12 +70,12 @@ pub struct Camera {
 
 impl Camera {
     /// The simulated sensor of DESIGN.md §8: 640×480, fx = fy = 615, cx = 320, cy = 240.
-    pub fn spec(pose: Pose) -> Self {
+    pub fn simulated_sensor(pose: Pose) -> Self {
         Self {
             pose,
             width: 640,
             height: 480,
-            intrinsics: Intrinsics::SPEC_CAMERA,
+            intrinsics: Intrinsics::SIMULATED_SENSOR,
         }
     }
 
@@ -214,7 +214,7 @@ mod tests {
                 shape: ObjectShape::sphere(0.03).unwrap(),
                 pose: Pose::translation(0.05, 0.0, 0.03),
             }],
-            camera: Camera::spec(camera_pose),
+            camera: Camera::simulated_sensor(camera_pose),
         }
     }
 
@@ -249,7 +249,7 @@ mod tests {
 
     #[test]
     fn projection_inverts_pixel_direction() {
-        let cam = Camera::spec(Pose::identity());
+        let cam = Camera::simulated_sensor(Pose::identity());
         let p = Point::from(cam.pixel_direction(100.0, 400.0) * 0.7);
         let (u, v) = cam.project(&p).unwrap();
         assert!((u - 100.0).abs() < 1e-9 && (v - 400.0).abs() < 1e-9);

@@ -29,7 +29,7 @@ pub fn facing_table(table_depth: Real, width: u32, height: u32) -> Scene {
             intrinsics: Intrinsics {
                 cx: width as Real / 2.0,
                 cy: height as Real / 2.0,
-                ..Intrinsics::SPEC_CAMERA
+                ..Intrinsics::SIMULATED_SENSOR
             },
         },
     }

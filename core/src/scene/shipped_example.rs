@@ -14,7 +14,7 @@ fn shipped_cloud_lies_on_the_shipped_ground_truth() {
     let (scene, record) = Scene::from_json(JSON).unwrap();
     let record = record.expect("the example records how its cloud was made");
     assert_eq!(scene.frame, SceneFrame::Camera);
-    assert_eq!(scene.camera.intrinsics, Intrinsics::SPEC_CAMERA);
+    assert_eq!(scene.camera.intrinsics, Intrinsics::SIMULATED_SENSOR);
     assert!((4..=6).contains(&scene.objects.len()));
     let cloud = ply::decode(PLY, &DecodeLimits::default()).unwrap();
     assert_eq!(cloud.points.len(), record.points);

@@ -89,7 +89,7 @@ pub fn generate_functional(
         }
     }
     let task = object.task.transformed(&object_pose);
-    let camera = Camera::spec(camera_pose(&mut rng, config, &task.origin));
+    let camera = Camera::simulated_sensor(camera_pose(&mut rng, config, &task.origin));
     let part_labels = placed.iter().map(|p| p.label).collect();
     Ok(FunctionalScene {
         scene: Scene {

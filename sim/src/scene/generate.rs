@@ -199,7 +199,7 @@ pub fn generate_with(
             }
         }
     }
-    let camera = Camera::spec(draw_camera_pose(&mut camera_rng, config));
+    let camera = Camera::simulated_sensor(draw_camera_pose(&mut camera_rng, config));
     Ok(Scene {
         frame: SceneFrame::Table,
         seed,

@@ -236,7 +236,7 @@ mod tests {
     #[test]
     fn box_center_pixel_depth_and_labels_are_analytic() {
         let mut scene = facing_table(1.0, 640, 480);
-        scene.camera.intrinsics = Intrinsics::SPEC_CAMERA;
+        scene.camera.intrinsics = Intrinsics::SIMULATED_SENSOR;
         let half = Vector::new(0.05, 0.04, 0.05);
         scene.objects.push(object(
             3,

@@ -25,7 +25,7 @@ pub struct Intrinsics {
 
 impl Intrinsics {
     /// The simulated sensor of DESIGN.md §8: 640×480, fx = fy = 615, cx = 320, cy = 240.
-    pub const SPEC_CAMERA: Intrinsics = Intrinsics {
+    pub const SIMULATED_SENSOR: Intrinsics = Intrinsics {
         fx: 615.0,
         fy: 615.0,
         cx: 320.0,

@@ -23,7 +23,7 @@ fn png_image(data: Vec<u8>, width: u32, height: u32) -> DepthImage {
         data,
         width,
         height,
-        intrinsics: Intrinsics::SPEC_CAMERA,
+        intrinsics: Intrinsics::SIMULATED_SENSOR,
         depth_scale: 0.001,
     }
 }
@@ -62,7 +62,7 @@ fn back_projects_a_known_pixel() {
     let mut depth = vec![0.0f32; 640 * 480];
     depth[240 * 640 + 320] = 0.75;
     let raw = decode(
-        &f32_image(&depth, 640, 480, Intrinsics::SPEC_CAMERA),
+        &f32_image(&depth, 640, 480, Intrinsics::SIMULATED_SENSOR),
         &limits(),
     )
     .unwrap();
@@ -71,7 +71,7 @@ fn back_projects_a_known_pixel() {
 
 #[test]
 fn invalid_depths_become_nan_points() {
-    let k = Intrinsics::SPEC_CAMERA;
+    let k = Intrinsics::SIMULATED_SENSOR;
     let depth = [0.0, -1.0, f32::NAN, f32::INFINITY, 1.0, f32::MAX];
     let mut image = f32_image(&depth, 3, 2, k);
     // f32::MAX × 1e300 overflows to Inf: also invalid.
@@ -182,7 +182,7 @@ fn pixel_limits_apply_to_request_and_png_header() {
         ),
         "{err}"
     );
-    let huge = f32_image(&[], u32::MAX, u32::MAX, Intrinsics::SPEC_CAMERA);
+    let huge = f32_image(&[], u32::MAX, u32::MAX, Intrinsics::SIMULATED_SENSOR);
     assert!(matches!(
         decode(&huge, &limits()),
         Err(Error::TooManyPoints { .. })
@@ -191,7 +191,7 @@ fn pixel_limits_apply_to_request_and_png_header() {
 
 #[test]
 fn validates_f32_length_intrinsics_and_scale() {
-    let k = Intrinsics::SPEC_CAMERA;
+    let k = Intrinsics::SIMULATED_SENSOR;
     let mut image = f32_image(&[1.0; 6], 3, 2, k);
     image.data.pop();
     let err = decode(&image, &limits()).unwrap_err().to_string();
