@@ -153,3 +153,12 @@ pub fn obstacle_label(o: &Obstacle) -> u32 {
 pub fn key(v: impl std::fmt::Display) -> String {
     v.to_string()
 }
+
+/// A duration flag or environment value in seconds (`30`, `2.5`), as the server's and
+/// grasp-cli's command lines take them.
+pub fn parse_seconds(s: &str) -> std::result::Result<std::time::Duration, String> {
+    let secs: f64 = s
+        .parse()
+        .map_err(|e| format!("`{s}` is not a number of seconds: {e}"))?;
+    std::time::Duration::try_from_secs_f64(secs).map_err(|e| format!("`{s}` seconds: {e}"))
+}

@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod grasp;
 pub mod gripper;
 pub mod math;
+pub mod named;
 pub mod network;
 pub mod pipeline;
 pub mod planner;
@@ -24,6 +25,9 @@ pub mod report;
 pub mod rng;
 pub mod robot;
 pub mod scene;
+pub mod task;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 pub mod view;
 
 pub use error::{Error, ErrorKind, Result};

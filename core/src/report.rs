@@ -8,77 +8,41 @@ use std::time::Instant;
 use crate::grasp::Grasp;
 use crate::math::Real;
 
-/// Why a candidate was not returned. Every candidate that is dropped is counted under one reason.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum RejectReason {
-    /// Fingers or palm closer than ε to observed points outside the closing region.
-    CollisionCloud,
-    /// Fingers or palm closer than ε to the table plane (or below it).
-    CollisionTable,
-    /// Fingers or palm closer than ε to a declared obstacle box.
-    CollisionObstacle,
-    /// The palm would sit in space the camera could not see, behind an observed surface (likely
-    /// inside the unobserved back of an object).
-    CollisionHidden,
-    /// No observed point between the pads.
-    NoContact,
-    /// The points between the pads are wider than the gripper opens.
-    TooWide,
-    /// A pad would touch a surface facing away from it (the contact condition n·s > 0 fails).
-    ContactNormal,
-    /// The contacts are outside the friction cone of the closing direction.
-    NotAntipodal,
-    /// The grasp's force direction is θ_max or more from the task's (eq. 2.13).
-    TaskDirection,
-    /// The torque about the task's rotation axis, τ = F·R, is below τ_min (eq. 2.13).
-    TaskTorque,
-    /// The grasp does not hold the registered model's functional part (the lever, the bar,
-    /// the handle).
-    TaskPart,
-    /// A near-duplicate of a better grasp (non-maximum suppression).
-    Duplicate,
-    /// The UR5 cannot put its TCP on the grasp or on its pre-grasp (out of reach or outside the
-    /// joint limits).
-    Unreachable,
-    /// Feasible, but not among the `max_grasps` best.
-    BelowTopK,
-}
-
-impl RejectReason {
-    pub const ALL: [RejectReason; 14] = [
-        RejectReason::CollisionCloud,
-        RejectReason::CollisionTable,
-        RejectReason::CollisionObstacle,
-        RejectReason::CollisionHidden,
-        RejectReason::NoContact,
-        RejectReason::TooWide,
-        RejectReason::ContactNormal,
-        RejectReason::NotAntipodal,
-        RejectReason::TaskDirection,
-        RejectReason::TaskTorque,
-        RejectReason::TaskPart,
-        RejectReason::Duplicate,
-        RejectReason::Unreachable,
-        RejectReason::BelowTopK,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            RejectReason::CollisionCloud => "collision_cloud",
-            RejectReason::CollisionTable => "collision_table",
-            RejectReason::CollisionObstacle => "collision_obstacle",
-            RejectReason::CollisionHidden => "collision_hidden",
-            RejectReason::NoContact => "no_contact",
-            RejectReason::TooWide => "too_wide",
-            RejectReason::ContactNormal => "contact_normal",
-            RejectReason::NotAntipodal => "not_antipodal",
-            RejectReason::TaskDirection => "task_direction",
-            RejectReason::TaskTorque => "task_torque",
-            RejectReason::TaskPart => "task_part",
-            RejectReason::Duplicate => "duplicate",
-            RejectReason::Unreachable => "unreachable",
-            RejectReason::BelowTopK => "below_top_k",
-        }
+crate::named_enum! {
+    /// Why a candidate was not returned. Every candidate that is dropped is counted under one reason.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+    pub enum RejectReason: "reject reason" {
+        /// Fingers or palm closer than ε to observed points outside the closing region.
+        CollisionCloud = "collision_cloud",
+        /// Fingers or palm closer than ε to the table plane (or below it).
+        CollisionTable = "collision_table",
+        /// Fingers or palm closer than ε to a declared obstacle box.
+        CollisionObstacle = "collision_obstacle",
+        /// The palm would sit in space the camera could not see, behind an observed surface (likely
+        /// inside the unobserved back of an object).
+        CollisionHidden = "collision_hidden",
+        /// No observed point between the pads.
+        NoContact = "no_contact",
+        /// The points between the pads are wider than the gripper opens.
+        TooWide = "too_wide",
+        /// A pad would touch a surface facing away from it (the contact condition n·s > 0 fails).
+        ContactNormal = "contact_normal",
+        /// The contacts are outside the friction cone of the closing direction.
+        NotAntipodal = "not_antipodal",
+        /// The grasp's force direction is θ_max or more from the task's (eq. 2.13).
+        TaskDirection = "task_direction",
+        /// The torque about the task's rotation axis, τ = F·R, is below τ_min (eq. 2.13).
+        TaskTorque = "task_torque",
+        /// The grasp does not hold the registered model's functional part (the lever, the bar,
+        /// the handle).
+        TaskPart = "task_part",
+        /// A near-duplicate of a better grasp (non-maximum suppression).
+        Duplicate = "duplicate",
+        /// The UR5 cannot put its TCP on the grasp or on its pre-grasp (out of reach or outside the
+        /// joint limits).
+        Unreachable = "unreachable",
+        /// Feasible, but not among the `max_grasps` best.
+        BelowTopK = "below_top_k",
     }
 }
 

@@ -31,16 +31,16 @@ pub struct Config {
     #[arg(long, env = "GRASPD_MAX_CONCURRENT_PLANS", default_value_t = default_concurrency())]
     pub max_concurrent_plans: usize,
     /// Longest a plan may take, in seconds (504 / DEADLINE_EXCEEDED after it).
-    #[arg(long, env = "GRASPD_REQUEST_TIMEOUT", default_value = "30", value_parser = parse_seconds)]
+    #[arg(long, env = "GRASPD_REQUEST_TIMEOUT", default_value = "30", value_parser = grasp_api::fields::parse_seconds)]
     pub request_timeout: Duration,
     /// After SIGTERM/SIGINT, keep serving this long, in seconds, with `/readyz` and gRPC
     /// health already NOT_SERVING, before the listeners close: a load balancer or endpoint
     /// controller that polls readiness stops sending new requests first, so none is refused.
     /// Default 0: close at once.
-    #[arg(long, env = "GRASPD_SHUTDOWN_DELAY", default_value = "0", value_parser = parse_seconds)]
+    #[arg(long, env = "GRASPD_SHUTDOWN_DELAY", default_value = "0", value_parser = grasp_api::fields::parse_seconds)]
     pub shutdown_delay: Duration,
     /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds.
-    #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = parse_seconds)]
+    #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = grasp_api::fields::parse_seconds)]
     pub shutdown_grace: Duration,
     /// Directory of the object models `/evaluate` may name by `object_id` (`<id>.json`, format
     /// `graspd-object/1`). Default: `models/objects` under the working directory if it exists,
@@ -133,13 +133,6 @@ impl Config {
 
 fn default_concurrency() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
-fn parse_seconds(s: &str) -> Result<Duration, String> {
-    let secs: f64 = s
-        .parse()
-        .map_err(|e| format!("`{s}` is not a number of seconds: {e}"))?;
-    Duration::try_from_secs_f64(secs).map_err(|e| format!("`{s}` seconds: {e}"))
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use grasp_core::scene::FunctionalKind;
+use grasp_core::task::FunctionalKind;
 use grasp_sim::scene::build_example;
 
 #[path = "common/generated.rs"]

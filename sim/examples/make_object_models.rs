@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use grasp_core::scene::FunctionalKind;
+use grasp_core::task::FunctionalKind;
 use grasp_sim::scene::{object_model_id, object_model_json};
 
 #[path = "common/generated.rs"]

@@ -26,7 +26,8 @@ use grasp_core::registration::{
 };
 use grasp_core::rng::SplitMix64;
 use grasp_core::scene::shape::TABLE_LABEL;
-use grasp_core::scene::{Camera, FunctionalKind, FunctionalObject, Scene, SceneFrame, Table};
+use grasp_core::scene::{Camera, Scene, SceneFrame, Table};
+use grasp_core::task::{FunctionalKind, FunctionalObject};
 use grasp_sim::scene::generate::{TABLE_HALF_EXTENTS, look_at};
 use grasp_sim::scene::render::LabeledCloud;
 use grasp_sim::scene::{NoiseLevel, render};

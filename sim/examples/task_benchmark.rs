@@ -19,7 +19,7 @@ use grasp_core::eval::VerdictReason;
 use grasp_core::math::Real;
 use grasp_core::network::NetworkModel;
 use grasp_core::pipeline::{Pipeline, PlannerKind, RejectReason};
-use grasp_core::scene::FunctionalKind;
+use grasp_core::task::FunctionalKind;
 use grasp_sim::eval::TaskOutcome;
 use grasp_sim::eval::task_benchmark::{
     Arm, ArmRun, ArmSummary, BenchConfig, BenchScene, MAX_DISTRACTORS, TARGET_PRECISION,

@@ -1,7 +1,6 @@
 //! The evaluator and its ground-truth sampler (`grasp_core::eval`) on generated clutter: the
 //! properties that hold on any scene, checked on scenes of the generator.
 
-use grasp_core::eval::fixtures::top_down;
 use grasp_core::eval::ground_truth::sample;
 use grasp_core::eval::metrics::{self, MetricsConfig};
 use grasp_core::eval::{EvalConfig, Evaluator, GroundTruthConfig, GroundTruthGrasp};
@@ -10,6 +9,7 @@ use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::{Pose, Rotation, Vector};
 use grasp_core::rng::SplitMix64;
 use grasp_core::scene::{Label, Scene};
+use grasp_core::testing::top_down;
 use grasp_sim::scene::{GeneratorConfig, generate};
 
 #[test]

@@ -5,12 +5,13 @@
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use grasp_api::pb;
-use grasp_core::constraints::task::{TaskDescriptor, assess};
 use grasp_core::grasp::Grasp;
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::parry::shape::Cuboid;
 use grasp_core::math::{Real, pose_from_row_major};
-use grasp_core::scene::{FunctionalKind, FunctionalTruth, Scene};
+use grasp_core::scene::Scene;
+use grasp_core::task::{FunctionalKind, FunctionalTruth};
+use grasp_core::task::{TaskDescriptor, assess};
 use serde_json::{Value, json};
 
 /// One shipped example.
@@ -45,7 +46,7 @@ pub fn example(kind: FunctionalKind) -> Example {
 
 impl Example {
     /// The table plane of the scene file: the request gives it (the door example's camera sees
-    /// more leaf than table; see core's `pipeline::task_tests`).
+    /// more leaf than table; see core's `task::tests`).
     fn table(&self) -> ([f64; 3], f64) {
         let plane = self.scene.table.plane();
         (plane.normal.into_inner().into(), plane.d)

@@ -5,7 +5,7 @@
 //! / INVALID_ARGUMENT with a message naming the field.
 
 use grasp_api::pb;
-use grasp_core::scene::FunctionalKind;
+use grasp_core::task::FunctionalKind;
 use grasp_e2e::task::example;
 use grasp_e2e::{grpc_plan, rest_error, rest_plan, server};
 use serde_json::{Value, json};

@@ -3,8 +3,9 @@
 
 use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
 use grasp_core::math::{Point, Real, pose_to_row_major, quaternion_wxyz};
-use grasp_core::pipeline::{self as core, PlannerKind, RejectReason, TaskKind};
+use grasp_core::pipeline::{self as core, PlannerKind, RejectReason};
 use grasp_core::robot::{SampledSegment, SampledTrajectory};
+use grasp_core::task::TaskKind;
 use grasp_core::{Error, Result};
 
 use crate::fields::{RobotFields, aabb, obstacle, override_gripper, plane, point, robot};

@@ -7,7 +7,8 @@
 use grasp_core::geometry::{Aabb, OrientedBox, Plane};
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::pose_to_row_major;
-use grasp_core::pipeline::{self as core, TaskParams, default_camera_to_base};
+use grasp_core::pipeline::{self as core, default_camera_to_base};
+use grasp_core::task::TaskParams;
 
 use super::eval::pb_cloud;
 use super::task::frame_out;
@@ -121,9 +122,10 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
 #[cfg(test)]
 mod tests {
     use grasp_core::cloud::io::CloudInput;
-    use grasp_core::constraints::task::ForceAxis;
     use grasp_core::math::{Point, Pose, Vector};
-    use grasp_core::pipeline::{PlannerKind, TaskKind};
+    use grasp_core::pipeline::PlannerKind;
+    use grasp_core::task::ForceAxis;
+    use grasp_core::task::TaskKind;
 
     use super::*;
 

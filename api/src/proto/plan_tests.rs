@@ -2,6 +2,7 @@ use grasp_core::ErrorKind;
 use grasp_core::geometry::OrientedBox;
 use grasp_core::grasp::Grasp;
 use grasp_core::math::{Pose, Rotation, Vector, na};
+use grasp_core::task::FunctionalKind;
 use proptest::prelude::*;
 
 use super::*;
@@ -57,7 +58,7 @@ fn set_fields_reach_the_domain_request() {
         d: 1.5,
     });
     let r = core::PlanRequest::try_from(p).unwrap();
-    assert_eq!(r.task, TaskKind::DoorHandle);
+    assert_eq!(r.task, TaskKind::Functional(FunctionalKind::DoorHandle));
     assert_eq!((r.max_grasps, r.num_points, r.seed), (3, 512, 7));
     assert_eq!(r.planner, PlannerKind::Geometric);
     assert_eq!(r.gripper.max_width, 0.1);
@@ -285,10 +286,7 @@ fn task_fields_reach_the_domain_request_and_bad_ones_name_themselves() {
         (t.theta_max_deg, t.tau_min_nm, t.applied_force_n),
         (Some(20.0), Some(0.5), Some(10.0))
     );
-    assert_eq!(
-        t.force_axis,
-        Some(grasp_core::constraints::task::ForceAxis::Pads)
-    );
+    assert_eq!(t.force_axis, Some(grasp_core::task::ForceAxis::Pads));
     let f = t.frame.unwrap();
     assert!(f.rotation_axis.is_none() && (f.force_direction.y + 1.0).abs() < 1e-12);
     let mut bad = p.clone();

@@ -3,12 +3,11 @@
 //! per-grasp assessments and rejected candidates out.
 
 use grasp_core::Result;
-use grasp_core::constraints::task::TaskAssessment;
 use grasp_core::math::{Real, Vector, pose_to_row_major};
-use grasp_core::pipeline::{
-    ObjectRegistration, RejectedGrasp, TaskKind, TaskParams, TaskReport, task_frame,
-};
-use grasp_core::scene::TaskFrame;
+use grasp_core::pipeline::RejectedGrasp;
+use grasp_core::task::TaskAssessment;
+use grasp_core::task::TaskFrame;
+use grasp_core::task::{ObjectRegistration, TaskKind, TaskParams, TaskReport, task_frame};
 
 use super::plan::task_kind;
 use crate::fields::point;

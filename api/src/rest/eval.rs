@@ -1,5 +1,5 @@
-//! `/evaluate`'s REST shapes and the request's conversion to the domain (the response's is in
-//! `eval_response.rs`). Object shapes take the scene file's form
+//! `/evaluate`'s REST shapes and the request's conversion to the domain (the response is made
+//! from its gRPC message, [`crate::transcode::eval`]). Object shapes take the scene file's form
 //! (`graspd-scene/1`), so the objects of a scene file can be sent as they are.
 
 use grasp_core::eval::{

@@ -1,12 +1,7 @@
 //! The REST shape of a returned grasp and of its trajectory.
 
-use grasp_core::math::{pose_to_row_major, quaternion_wxyz};
-use grasp_core::pipeline as core;
-use grasp_core::robot::SampledTrajectory;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
-
-use crate::pb;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Grasp {
@@ -66,54 +61,4 @@ pub struct TrajectorySegment {
     pub end_s: f64,
     pub first_sample: u32,
     pub last_sample: u32,
-}
-
-impl From<&core::PlannedGrasp> for Grasp {
-    fn from(value: &core::PlannedGrasp) -> Self {
-        let core::PlannedGrasp {
-            grasp,
-            base_point,
-            robot,
-            task,
-        } = value;
-        let grasp_core::grasp::Grasp { pose, width, score } = grasp;
-        let t = pose.translation.vector;
-        let robot = robot.as_ref();
-        Grasp {
-            pose: pose_to_row_major(pose),
-            position: [t.x, t.y, t.z],
-            orientation_wxyz: quaternion_wxyz(&pose.rotation),
-            width: *width,
-            score: *score,
-            base_point: [base_point.x, base_point.y, base_point.z],
-            joints: robot.map(|r| r.joints),
-            energy_j: robot.map(|r| r.energy_j),
-            duration_s: robot.map(|r| r.duration_s),
-            peak_torque_nm: robot.map(|r| r.peak_torque_nm),
-            trajectory: robot.and_then(|r| r.trajectory.as_ref().map(Trajectory::from)),
-            task: task.as_ref().map(super::task::GraspTask::from),
-        }
-    }
-}
-
-impl From<&SampledTrajectory> for Trajectory {
-    fn from(value: &SampledTrajectory) -> Self {
-        let SampledTrajectory {
-            sample_rate_hz,
-            times_s,
-            positions,
-            velocities,
-            segments,
-        } = value;
-        Trajectory {
-            sample_rate_hz: *sample_rate_hz,
-            times_s: times_s.clone(),
-            positions: positions.clone(),
-            velocities: velocities.clone(),
-            segments: segments
-                .iter()
-                .map(|s| TrajectorySegment::from(pb::TrajectorySegment::from(s)))
-                .collect(),
-        }
-    }
 }

@@ -1,9 +1,9 @@
-//! The REST wire types: plain JSON shapes (`"position": [x, y, z]`), with their conversions to
-//! and from the core's domain types. Requests refuse unknown fields, so that a typo is a 400, not
+//! The REST wire types: plain JSON shapes (`"position": [x, y, z]`), and the conversions of the
+//! requests to the core's domain types (responses are made from their gRPC messages,
+//! [`crate::transcode`]). Requests refuse unknown fields, so that a typo is a 400, not
 //! a silently ignored option. The OpenAPI contract is generated from these types.
 
 mod eval;
-mod eval_response;
 mod grasp;
 mod ordered;
 mod plan;

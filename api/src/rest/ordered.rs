@@ -4,7 +4,6 @@
 use std::fmt;
 use std::marker::PhantomData;
 
-use grasp_core::pipeline::Timings;
 use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -26,18 +25,6 @@ impl<V> OrderedMap<V> {
             key(&a.0).total_cmp(&key(&b.0)).then_with(|| a.0.cmp(&b.0))
         });
         OrderedMap(entries)
-    }
-}
-
-/// Milliseconds per stage, in execution order.
-impl From<&Timings> for OrderedMap<f64> {
-    fn from(timings: &Timings) -> Self {
-        OrderedMap(
-            timings
-                .iter()
-                .map(|(stage, ms)| (stage.to_owned(), ms))
-                .collect(),
-        )
     }
 }
 

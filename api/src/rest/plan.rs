@@ -4,7 +4,7 @@
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
-use grasp_core::pipeline::{self as core, RejectReason};
+use grasp_core::pipeline::{self as core};
 use grasp_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
@@ -12,7 +12,7 @@ use utoipa::ToSchema;
 use super::grasp::Grasp;
 use super::ordered::OrderedMap;
 use super::robot::Robot;
-use super::task::{PlanRegistration, PlanTaskFrame, RejectedGrasp, Task, TaskFields, task_fields};
+use super::task::{PlanRegistration, PlanTaskFrame, RejectedGrasp, Task};
 use crate::{fields, pb};
 
 /// `/plan` request.
@@ -289,15 +289,6 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
     }
 }
 
-impl From<&grasp_core::geometry::Plane> for Plane {
-    fn from(value: &grasp_core::geometry::Plane) -> Self {
-        Plane {
-            normal: value.normal.into_inner().into(),
-            d: value.d,
-        }
-    }
-}
-
 const CLOUD_FIELDS: &str = "points, points_b64, ply_b64, pcd_b64, depth";
 
 impl TryFrom<Cloud> for CloudInput {
@@ -400,47 +391,6 @@ fn decode_b64(field: &str, text: &str) -> Result<Vec<u8>> {
     BASE64
         .decode(text)
         .map_err(|e| Error::invalid(field, format!("is not valid base64: {e}")))
-}
-
-impl From<&core::PlanResponse> for PlanResponse {
-    fn from(value: &core::PlanResponse) -> Self {
-        let core::PlanResponse {
-            grasps,
-            rejected,
-            candidates,
-            cloud,
-            table,
-            timings,
-            model,
-            task,
-            rejected_grasps,
-        } = value;
-        let TaskFields {
-            task_frame,
-            object_pose,
-            registration,
-            no_task_frame_reason,
-        } = task_fields(task.as_ref());
-        PlanResponse {
-            grasps: grasps.iter().map(Grasp::from).collect(),
-            rejected: OrderedMap(
-                RejectReason::ALL
-                    .iter()
-                    .map(|r| (r.as_str().to_owned(), rejected.get(*r) as u64))
-                    .collect(),
-            ),
-            candidates: *candidates as u64,
-            cloud: CloudStats::from(pb::CloudStats::from(cloud)),
-            table: table.as_ref().map(Plane::from),
-            timings_ms: OrderedMap::from(timings),
-            model: Model::from(pb::ModelInfo::from(model)),
-            task_frame,
-            object_pose,
-            registration,
-            no_task_frame_reason,
-            rejected_grasps: rejected_grasps.iter().map(RejectedGrasp::from).collect(),
-        }
-    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 use grasp_core::ErrorKind;
 use grasp_core::math::Point;
-use grasp_core::pipeline::{PlannerKind, TaskKind};
+use grasp_core::pipeline::PlannerKind;
+use grasp_core::task::{FunctionalKind, TaskKind};
 
 use super::*;
 
@@ -31,7 +32,7 @@ fn fields_reach_the_domain_request() {
     )
     .unwrap();
     assert_eq!(r.cloud, CloudInput::Ply(b"ply".to_vec()));
-    assert_eq!(r.task, TaskKind::DrawerPull);
+    assert_eq!(r.task, TaskKind::Functional(FunctionalKind::DrawerPull));
     assert_eq!(r.planner, PlannerKind::Geometric);
     assert_eq!((r.max_grasps, r.num_points, r.seed), (3, 720, 9));
     assert_eq!(r.gripper.mass, 1.5);

@@ -2,7 +2,7 @@
 //! `pose`, `fitness`, `rmse`, `iterations`, `hypotheses`, `timings_ms` out.
 
 use grasp_core::cloud::io::CloudInput;
-use grasp_core::math::{Point, Vector, pose_to_row_major};
+use grasp_core::math::{Point, Vector};
 use grasp_core::registration::{self as core, ModelSource, TableChoice};
 use grasp_core::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -147,46 +147,5 @@ impl TryFrom<RegisterRequest> for core::RegisterRequest {
         request.upright = !no_upright;
         request.seed = seed.unwrap_or(0);
         Ok(request)
-    }
-}
-
-impl From<&core::RegisterResponse> for RegisterResponse {
-    fn from(value: &core::RegisterResponse) -> Self {
-        let core::RegisterResponse {
-            model_id,
-            pose,
-            fitness,
-            rmse,
-            iterations,
-            converged,
-            hypotheses,
-            task_frame,
-            scene_points,
-            timings,
-        } = value;
-        let v3 = |v: &Vector| [v.x, v.y, v.z];
-        Self {
-            model_id: model_id.clone(),
-            pose: pose_to_row_major(pose).to_vec(),
-            fitness: *fitness,
-            rmse: *rmse,
-            iterations: *iterations as u64,
-            converged: *converged,
-            hypotheses: hypotheses
-                .iter()
-                .map(|h| Hypothesis {
-                    pose: pose_to_row_major(&h.pose).to_vec(),
-                    score: h.score as u64,
-                    votes: h.votes as u64,
-                })
-                .collect(),
-            task_frame: task_frame.map(|t| TaskFrame {
-                origin: [t.origin.x, t.origin.y, t.origin.z],
-                rotation_axis: t.rotation_axis.map(|a| v3(&a)),
-                force_direction: v3(&t.force_direction),
-            }),
-            scene_points: *scene_points as u64,
-            timings_ms: OrderedMap::from(timings),
-        }
     }
 }

@@ -2,11 +2,8 @@
 //! `task_frame`, `registration`, per-grasp `task` and `rejected_grasps`.
 
 use grasp_core::Result;
-use grasp_core::constraints::task::TaskAssessment;
-use grasp_core::math::{Point, Vector, pose_to_row_major};
-use grasp_core::pipeline::{
-    ObjectRegistration, RejectedGrasp as CoreRejected, TaskKind, TaskParams, TaskReport, task_frame,
-};
+use grasp_core::math::{Point, Vector};
+use grasp_core::task::{TaskKind, TaskParams, task_frame};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -136,80 +133,4 @@ pub struct RejectedGrasp {
     pub score: f64,
     /// One of the keys of `rejected`.
     pub reason: String,
-}
-
-/// The response's task fields, REST shape.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct TaskFields {
-    pub task_frame: Option<PlanTaskFrame>,
-    pub object_pose: Option<[f64; 16]>,
-    pub registration: Option<PlanRegistration>,
-    pub no_task_frame_reason: Option<String>,
-}
-
-pub fn task_fields(report: Option<&TaskReport>) -> TaskFields {
-    let Some(TaskReport {
-        kind: _,
-        frame,
-        source,
-        registration,
-        unresolved,
-    }) = report
-    else {
-        return TaskFields::default();
-    };
-    let task_frame = match (frame, source) {
-        (Some(f), Some(s)) => Some(PlanTaskFrame {
-            origin: f.origin.coords.into(),
-            force_direction: f.force_direction.into_inner().into(),
-            rotation_axis: f.rotation_axis.map(|a| a.into_inner().into()),
-            source: s.as_str().to_owned(),
-        }),
-        _ => None,
-    };
-    let (object_pose, registration) = match registration {
-        Some(ObjectRegistration {
-            model_id,
-            pose,
-            fitness,
-            rmse,
-            iterations,
-            converged,
-            part_pose: _,
-            part_fitness: _,
-        }) => (
-            Some(pose_to_row_major(pose)),
-            Some(PlanRegistration {
-                model_id: model_id.clone(),
-                fitness: *fitness,
-                rmse: *rmse,
-                iterations: *iterations as u64,
-                converged: *converged,
-            }),
-        ),
-        None => (None, None),
-    };
-    TaskFields {
-        task_frame,
-        object_pose,
-        registration,
-        no_task_frame_reason: unresolved.clone(),
-    }
-}
-
-impl From<&TaskAssessment> for GraspTask {
-    fn from(a: &TaskAssessment) -> Self {
-        GraspTask::from(crate::proto::task::assessment_out(a))
-    }
-}
-
-impl From<&CoreRejected> for RejectedGrasp {
-    fn from(r: &CoreRejected) -> Self {
-        RejectedGrasp {
-            pose: pose_to_row_major(&r.grasp.pose),
-            width: r.grasp.width,
-            score: r.grasp.score,
-            reason: r.reason.as_str().to_owned(),
-        }
-    }
 }

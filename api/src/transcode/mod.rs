@@ -1,12 +1,16 @@
-//! Between the two wire shapes, for clients that speak gRPC but print or compare the REST shape
-//! (grasp-cli's `--json`, the e2e tests): gRPC responses in the REST shape, and `/evaluate`'s REST
-//! request as its gRPC message (number for number, so both transports hand the core the same
-//! values).
+//! Between the two wire shapes: gRPC responses in the REST shape, and `/evaluate`'s REST request
+//! as its gRPC message (number for number, so both transports hand the core the same values).
+//!
+//! Every REST response is made here: the server converts the core's answer to its gRPC message
+//! once ([`crate::proto`]) and serves REST from that, so both transports carry the same numbers by
+//! construction, and grasp-cli prints either transport's answer in the REST shape with the same
+//! code.
 //!
 //! proto3 has no null: an empty repeated field or string is "absent" here.
 
 pub mod eval;
 pub mod plan;
+pub mod register;
 
 use grasp_core::{Error, Result};
 

@@ -35,14 +35,14 @@ pub struct LoadArgs {
     pub concurrency: usize,
     /// Run this long, in seconds (default 10 when --requests is not given); requests in flight
     /// at the end are waited for and counted.
-    #[arg(long, value_parser = parse_seconds, conflicts_with = "requests")]
+    #[arg(long, value_parser = grasp_api::fields::parse_seconds, conflicts_with = "requests")]
     pub duration: Option<Duration>,
     /// Send this many requests in all.
     #[arg(long)]
     pub requests: Option<u64>,
     /// Longest one request may take, in seconds; slower ones count as `timeout` (REST) or
     /// `CANCELLED`/`DEADLINE_EXCEEDED` (gRPC).
-    #[arg(long, value_parser = parse_seconds, default_value = "60")]
+    #[arg(long, value_parser = grasp_api::fields::parse_seconds, default_value = "60")]
     pub timeout: Duration,
     /// Server URL (default http://127.0.0.1:8080, or http://127.0.0.1:50051 with --grpc).
     #[arg(long)]
@@ -194,13 +194,6 @@ fn write_report(args: &LoadArgs, report: &Report) -> Result<String> {
     Ok(if args.json { json } else { report.human() })
 }
 
-fn parse_seconds(s: &str) -> Result<Duration, String> {
-    let secs: f64 = s
-        .parse()
-        .map_err(|e| format!("`{s}` is not a number of seconds: {e}"))?;
-    Duration::try_from_secs_f64(secs).map_err(|e| format!("`{s}` seconds: {e}"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -226,8 +219,11 @@ mod tests {
 
     #[test]
     fn seconds_parse_as_fractions_and_refuse_negatives() {
-        assert_eq!(parse_seconds("2.5"), Ok(Duration::from_millis(2500)));
-        assert!(parse_seconds("-1").is_err());
-        assert!(parse_seconds("soon").is_err());
+        assert_eq!(
+            grasp_api::fields::parse_seconds("2.5"),
+            Ok(Duration::from_millis(2500))
+        );
+        assert!(grasp_api::fields::parse_seconds("-1").is_err());
+        assert!(grasp_api::fields::parse_seconds("soon").is_err());
     }
 }

@@ -1,7 +1,5 @@
-//! Constraints that filter grasp candidates: the scene constraints of eq. 2.12 and the task
-//! constraints of eq. 2.13.
+//! Constraints that filter grasp candidates on the observed scene: eq. 2.12 and its visibility
+//! rules. The task constraints of eq. 2.13 are [`crate::task`]'s.
 
 pub mod scene;
-pub mod task;
-pub mod task_part;
 pub mod visibility;

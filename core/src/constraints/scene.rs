@@ -535,9 +535,9 @@ mod tests {
     use crate::cloud::PointCloud;
     use crate::cloud::index::PointIndex;
     use crate::math::{Pose, Rotation, na};
-    use crate::planner::testing::{Builder, VIEWPOINT, table};
     use crate::planner::{GeometricConfig, generate_candidates};
     use crate::rng::SplitMix64;
+    use crate::testing::tabletop::{Builder, VIEWPOINT, table};
 
     /// Approach −z (down onto the table), closing +x; TCP at height `h`.
     fn top_down(x: Real, y: Real, h: Real, width: Real) -> Grasp {

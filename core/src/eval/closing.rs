@@ -350,9 +350,9 @@ pub fn check_pose(pose: &Pose) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::fixtures::{box_on_table, object, scene, top_down};
     use crate::eval::verdict::VerdictReason;
     use crate::scene::ObjectShape;
+    use crate::testing::{box_on_table, object, scene, top_down};
 
     fn verdict(scene: &Scene, grasp: &Grasp) -> Verdict {
         Evaluator::new(scene, GripperGeometry::default(), EvalConfig::default())

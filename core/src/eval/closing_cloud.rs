@@ -257,9 +257,9 @@ fn slice_between(sorted: &[Local], lo: Real, hi: Real) -> &[Local] {
 mod tests {
     use super::*;
     use crate::eval::closing::Evaluator;
-    use crate::eval::fixtures::{box_on_table, scene, top_down};
     use crate::eval::verdict::VerdictReason;
     use crate::rng::SplitMix64;
+    use crate::testing::{box_on_table, scene, top_down};
 
     /// Points on the surface of an axis-aligned box (center `c`, half extents `h`) on a grid of
     /// `spacing`, with outward normals, labeled `label`.

@@ -1,6 +1,5 @@
 use super::*;
 use crate::cloud::io::CloudInput;
-use crate::eval::fixtures::{scene, top_down};
 use crate::eval::request::{EvalObject, GroundTruthInput};
 use crate::eval::verdict::{EvalConfig, VerdictReason};
 use crate::grasp::Grasp;
@@ -8,6 +7,7 @@ use crate::gripper::GripperGeometry;
 use crate::math::UnitVector;
 use crate::rng::SplitMix64;
 use crate::scene::{ObjectShape, ShapeSpec};
+use crate::testing::{scene, top_down};
 
 /// Half extents of the test box: 4 × 6 × 8 cm, standing on the table z = 0.
 const H: [Real; 3] = [0.02, 0.03, 0.04];
@@ -107,7 +107,7 @@ fn the_table_plane_collides_like_the_scene_table() {
 /// (the same top surface) does through `Evaluator::new`.
 #[test]
 fn the_plane_slab_agrees_with_a_scene_table() {
-    let fixture = scene(vec![crate::eval::fixtures::box_on_table(
+    let fixture = scene(vec![crate::testing::box_on_table(
         1,
         0.0,
         0.0,

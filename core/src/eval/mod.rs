@@ -26,7 +26,5 @@ pub use request::{
 pub use stepping::Side;
 pub use verdict::{ClosingOutcome, Contact, EvalConfig, Verdict, VerdictReason};
 
-#[cfg(any(test, feature = "testing"))]
-pub mod fixtures;
 #[cfg(test)]
-mod mesh_tests;
+mod tests;

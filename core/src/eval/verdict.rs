@@ -68,39 +68,21 @@ pub struct Contact {
     pub object: Option<Label>,
 }
 
-/// Why a grasp failed, or `Ok`. [`VerdictReason::as_str`] gives the API's `reason` strings.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum VerdictReason {
-    Ok,
-    /// The opened gripper, or a finger while closing, intersects the table or an object other
-    /// than the one it closes on (touching counts).
-    Collision,
-    /// A finger met the other pad without touching anything.
-    NoContact,
-    /// The two pads stopped on two different objects.
-    DifferentObjects,
-    /// The pads touch one object, but force closure fails at the success threshold.
-    NoForceClosure,
-}
-
-impl VerdictReason {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            VerdictReason::Ok => "ok",
-            VerdictReason::Collision => "collision",
-            VerdictReason::NoContact => "no_contact",
-            VerdictReason::DifferentObjects => "different_objects",
-            VerdictReason::NoForceClosure => "no_force_closure",
-        }
+crate::named_enum! {
+    /// Why a grasp failed, or `Ok`. [`VerdictReason::as_str`] gives the API's `reason` strings.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum VerdictReason: "verdict reason" {
+        Ok = "ok",
+        /// The opened gripper, or a finger while closing, intersects the table or an object other
+        /// than the one it closes on (touching counts).
+        Collision = "collision",
+        /// A finger met the other pad without touching anything.
+        NoContact = "no_contact",
+        /// The two pads stopped on two different objects.
+        DifferentObjects = "different_objects",
+        /// The pads touch one object, but force closure fails at the success threshold.
+        NoForceClosure = "no_force_closure",
     }
-
-    pub const ALL: [VerdictReason; 5] = [
-        VerdictReason::Ok,
-        VerdictReason::Collision,
-        VerdictReason::NoContact,
-        VerdictReason::DifferentObjects,
-        VerdictReason::NoForceClosure,
-    ];
 }
 
 /// The result of the closing simulation, before force closure is tested.

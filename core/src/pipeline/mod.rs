@@ -10,15 +10,10 @@ mod preprocess;
 mod request;
 mod response;
 mod robot;
-mod task;
-mod task_locate;
-mod task_stage;
-#[cfg(test)]
-mod task_tests;
 
 pub use plan::{Pipeline, PlanSwitches};
 pub use preprocess::{PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
-pub use request::{Limits, PlanRequest, PlannerKind, TaskKind};
+pub use request::{Limits, PlanRequest, PlannerKind};
 pub use response::{CloudStats, ModelInfo, PlanResponse, PlannedGrasp};
 
 // The shared result types' former home, kept for the crates that import them from here.
@@ -29,10 +24,4 @@ pub use crate::view::ObjectCloud;
 pub use robot::{
     MAX_TCP_OFFSET, MAX_TRAJECTORY_RATE_BUDGET, RobotPlan, RobotRequest, default_camera_to_base,
     plan_grasp,
-};
-pub use task::{PlanTask, TaskParams, resolve_task, task_frame};
-pub use task_locate::{MIN_PART_FITNESS, MIN_REGISTRATION_FITNESS, functional_group, locate_task};
-pub use task_stage::{
-    FOCUS_RADIUS, FrameSource, ObjectRegistration, TaskGeometry, TaskReport, focus_samples,
-    reject_reason, task_axes, task_filter, task_score,
 };

@@ -6,9 +6,10 @@ use crate::error::Result;
 use crate::network::decode::DecodeConfig;
 use crate::network::{IndexingConfig, NetworkModel};
 use crate::pipeline::preprocess::{PreprocessConfig, Preprocessed};
-use crate::pipeline::{Limits, ModelInfo, PlanRequest, PlanResponse, PlannerKind, resolve_task};
+use crate::pipeline::{Limits, ModelInfo, PlanRequest, PlanResponse, PlannerKind};
 use crate::planner::GeometricConfig;
 use crate::registration::ModelLibrary;
+use crate::task::resolve_task;
 use crate::view::SceneView;
 
 mod stages;
@@ -51,13 +52,13 @@ pub struct PlanSwitches {
     /// test uses the TCP origin for both contacts.
     pub scene_constraints: bool,
     /// Eq. 2.13 and the task term of the score. Off: functional grasps are still assessed (each
-    /// returned grasp carries its [`crate::constraints::task::TaskAssessment`]) but not
+    /// returned grasp carries its [`crate::task::TaskAssessment`]) but not
     /// filtered or rescored, and an untrusted registration does not stop the plan.
     pub task_constraints: bool,
     /// UR5 reachability, joints and energy of each returned grasp.
     pub robot: bool,
     /// For a functional task with a registered part, the planner samples around the functional
-    /// part ([`crate::pipeline::focus_samples`]): the geometric planner's contacts, and the
+    /// part ([`crate::task::focus_samples`]): the geometric planner's contacts, and the
     /// network's N input points (an FPS over a door leaf leaves a few points on the lever); only
     /// with the task constraints on (the other arms see the whole scene, as the paper's network
     /// does).

@@ -1,114 +1,23 @@
 //! The domain form of a `/plan` request, its defaults and its validation.
 
-use std::fmt;
-use std::str::FromStr;
-
 use crate::cloud::io::{CloudInput, DecodeLimits};
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, OrientedBox, Plane};
 use crate::gripper::GripperGeometry;
 use crate::math::{Point, Real};
-use crate::pipeline::{MAX_TRAJECTORY_RATE_BUDGET, RobotRequest, TaskParams, resolve_task};
+use crate::pipeline::{MAX_TRAJECTORY_RATE_BUDGET, RobotRequest};
+use crate::task::{TaskKind, TaskParams, resolve_task};
 
-/// What the grasp is for: `pick` (any stable grasp) or a task whose constraints (eq. 2.13) the
-/// grasp must also meet ([`crate::pipeline::TaskParams`], [`crate::pipeline::resolve_task`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum TaskKind {
-    Pick,
-    DoorHandle,
-    KettleHandle,
-    DrawerPull,
-    Custom,
-}
-
-impl TaskKind {
-    pub const ALL: [TaskKind; 5] = [
-        TaskKind::Pick,
-        TaskKind::DoorHandle,
-        TaskKind::KettleHandle,
-        TaskKind::DrawerPull,
-        TaskKind::Custom,
-    ];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TaskKind::Pick => "pick",
-            TaskKind::DoorHandle => "door_handle",
-            TaskKind::KettleHandle => "kettle_handle",
-            TaskKind::DrawerPull => "drawer_pull",
-            TaskKind::Custom => "custom",
-        }
+crate::named_enum! {
+    /// Which candidate generator runs.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum PlannerKind: "planner" {
+        /// The learned planner (optimized Contact-GraspNet); falls back to `Geometric` when the
+        /// server runs without a network.
+        Network = "network",
+        /// The GPD-style geometric baseline.
+        Geometric = "geometric",
     }
-
-    /// The plain words a user types for the functional kinds (and the paper's: door, drawer,
-    /// kettle), accepted as the kind they name; responses always carry the canonical name.
-    pub const ALIASES: [(&'static str, TaskKind); 3] = [
-        ("door", TaskKind::DoorHandle),
-        ("drawer", TaskKind::DrawerPull),
-        ("kettle", TaskKind::KettleHandle),
-    ];
-}
-
-impl fmt::Display for TaskKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl FromStr for TaskKind {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        let canonical = TaskKind::ALL.into_iter().find(|t| t.as_str() == s);
-        let alias = || {
-            TaskKind::ALIASES
-                .into_iter()
-                .find_map(|(word, kind)| (word == s).then_some(kind))
-        };
-        canonical.or_else(alias).ok_or_else(|| Error::Unknown {
-            what: "task",
-            name: s.to_owned(),
-            expected: names(TaskKind::ALL.map(TaskKind::as_str)),
-        })
-    }
-}
-
-/// Which candidate generator runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum PlannerKind {
-    /// The learned planner (optimized Contact-GraspNet); falls back to `Geometric` when the
-    /// server runs without a network.
-    Network,
-    /// The GPD-style geometric baseline.
-    Geometric,
-}
-
-impl PlannerKind {
-    pub const ALL: [PlannerKind; 2] = [PlannerKind::Network, PlannerKind::Geometric];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            PlannerKind::Network => "network",
-            PlannerKind::Geometric => "geometric",
-        }
-    }
-}
-
-impl FromStr for PlannerKind {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        PlannerKind::ALL
-            .into_iter()
-            .find(|p| p.as_str() == s)
-            .ok_or_else(|| Error::Unknown {
-                what: "planner",
-                name: s.to_owned(),
-                expected: names(PlannerKind::ALL.map(PlannerKind::as_str)),
-            })
-    }
-}
-
-fn names<const N: usize>(list: [&str; N]) -> String {
-    list.join(", ")
 }
 
 /// One `/plan` call, in domain types.
@@ -253,32 +162,6 @@ impl Default for Limits {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn plain_task_words_name_the_functional_kinds() {
-        assert_eq!("door".parse::<TaskKind>().unwrap(), TaskKind::DoorHandle);
-        assert_eq!("drawer".parse::<TaskKind>().unwrap(), TaskKind::DrawerPull);
-        assert_eq!(
-            "kettle".parse::<TaskKind>().unwrap(),
-            TaskKind::KettleHandle
-        );
-        // An alias is input only: the kind still prints its canonical name.
-        assert_eq!(TaskKind::ALIASES[0].1.as_str(), "door_handle");
-        assert!("Door".parse::<TaskKind>().is_err());
-    }
-
-    #[test]
-    fn task_names_round_trip_and_unknown_names_list_the_choices() {
-        for t in TaskKind::ALL {
-            assert_eq!(t.as_str().parse::<TaskKind>().unwrap(), t);
-        }
-        let err = "open_sesame".parse::<TaskKind>().unwrap_err();
-        let msg = err.to_string();
-        assert!(
-            msg.contains("open_sesame") && msg.contains("door_handle"),
-            "{msg}"
-        );
-    }
 
     #[test]
     fn validate_rejects_out_of_range_fields() {

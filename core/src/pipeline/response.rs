@@ -1,11 +1,12 @@
 //! The domain form of a `/plan` response: grasps, rejection counts, stage timings, statistics.
 
-use crate::constraints::task::TaskAssessment;
 use crate::geometry::Plane;
 use crate::grasp::Grasp;
 use crate::math::Point;
-use crate::pipeline::{RobotPlan, TaskReport};
+use crate::pipeline::RobotPlan;
 use crate::report::{RejectedGrasp, Rejections, Timings};
+use crate::task::TaskAssessment;
+use crate::task::TaskReport;
 
 /// How many points each preprocessing stage kept.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -408,7 +408,7 @@ fn frame(x: &UnitVector, z: &Vector) -> Rotation {
 mod tests {
     use super::*;
     use crate::math::Point;
-    use crate::planner::testing::{Builder, VIEWPOINT, table};
+    use crate::testing::tabletop::{Builder, VIEWPOINT, table};
 
     fn box_scene() -> Builder {
         let mut b = Builder::new(0.003, 5);

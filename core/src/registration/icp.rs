@@ -295,8 +295,8 @@ fn point_to_plane_step(c: &Correspondences, points: &[Point], normals: &[Vector]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::registration::fixtures;
     use crate::rng::SplitMix64;
+    use crate::testing;
 
     fn perturbation(degrees: Real, meters: Real, rng: &mut SplitMix64) -> Pose {
         Pose::from_parts(
@@ -310,8 +310,8 @@ mod tests {
     #[test]
     fn converges_from_15_degrees_and_3_cm_on_a_noisy_partial_view() {
         type Surface = fn(u64) -> PointCloud;
-        let lever: Surface = |s| fixtures::lever_cloud(3000, s);
-        let boxy: Surface = |s| fixtures::box_cloud([0.1, 0.07, 0.05], 3000, s);
+        let lever: Surface = |s| testing::lever_cloud(3000, s);
+        let boxy: Surface = |s| testing::box_cloud([0.1, 0.07, 0.05], 3000, s);
         let cases = [
             ("lever", lever, IcpMethod::PointToPoint, None),
             ("box", boxy, IcpMethod::PointToPoint, None),
@@ -323,8 +323,8 @@ mod tests {
             let model = surface(1);
             for seed in 0..10 {
                 let mut rng = SplitMix64::new(100 + seed);
-                let truth = fixtures::random_pose(&mut rng);
-                let scene = fixtures::view(&surface(500 + seed), &truth, 0.001, &mut rng);
+                let truth = testing::random_pose(&mut rng);
+                let scene = testing::view(&surface(500 + seed), &truth, 0.001, &mut rng);
                 // Right-multiplied: a turn about the object's own origin, not the camera's.
                 let init = truth * perturbation(15.0, 0.03, &mut rng);
                 let config = IcpConfig {
@@ -350,7 +350,7 @@ mod tests {
                     &fine_config,
                 )
                 .unwrap();
-                let (rot, trans) = fixtures::pose_error(&fine.pose, &truth);
+                let (rot, trans) = testing::pose_error(&fine.pose, &truth);
                 if rot < 2f64.to_radians() && trans < 0.005 {
                     successes += 1;
                     assert!(fine.rmse < 0.003, "{fine:?}");
@@ -369,8 +369,8 @@ mod tests {
     #[test]
     fn exact_copy_converges_to_the_truth_with_full_fitness() {
         let mut rng = SplitMix64::new(5);
-        let model = fixtures::box_cloud([0.1, 0.07, 0.05], 1500, 3);
-        let truth = fixtures::random_pose(&mut rng);
+        let model = testing::box_cloud([0.1, 0.07, 0.05], 1500, 3);
+        let truth = testing::random_pose(&mut rng);
         let (points, normals) = model.clone().into_parts();
         let moved: Vec<Point> = points.iter().map(|p| truth * p).collect();
         let moved_normals: Vec<Vector> = normals.unwrap().iter().map(|n| truth * n).collect();
@@ -381,7 +381,7 @@ mod tests {
         let target = IcpTarget::new(&scene);
         let init = truth * perturbation(5.0, 0.005, &mut rng);
         let r = icp(model.points(), None, &target, &init, &IcpConfig::default()).unwrap();
-        let (rot, trans) = fixtures::pose_error(&r.pose, &truth);
+        let (rot, trans) = testing::pose_error(&r.pose, &truth);
         assert!(r.converged && r.fitness == 1.0, "{r:?}");
         assert!(rot < 1e-4 && trans < 1e-5, "{rot} {trans}");
     }

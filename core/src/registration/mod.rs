@@ -14,8 +14,6 @@ mod sampling;
 pub mod scene;
 
 #[cfg(test)]
-pub(crate) mod fixtures;
-#[cfg(test)]
 mod tests;
 
 pub use icp::{IcpConfig, IcpMethod, IcpResult, IcpTarget, icp};

@@ -253,14 +253,14 @@ impl PpfModel {
 mod tests {
     use super::*;
     use crate::math::Vector;
-    use crate::registration::fixtures;
+    use crate::testing;
 
     fn assert_send_sync<T: Send + Sync>() {}
 
     #[test]
     fn model_is_send_sync_and_stores_every_ordered_pair() {
         assert_send_sync::<PpfModel>();
-        let cloud = fixtures::box_cloud([0.1, 0.07, 0.05], 2000, 1);
+        let cloud = testing::box_cloud([0.1, 0.07, 0.05], 2000, 1);
         let uncapped = PpfConfig {
             max_bin_share: 1.0,
             ..PpfConfig::default()
@@ -297,7 +297,7 @@ mod tests {
             .unwrap();
         let err = PpfModel::build(&tiny, &PpfConfig::default()).unwrap_err();
         assert!(err.to_string().contains("fewer than 8"), "{err}");
-        let cloud = fixtures::box_cloud([0.1, 0.07, 0.05], 20000, 2);
+        let cloud = testing::box_cloud([0.1, 0.07, 0.05], 20000, 2);
         let fine = PpfConfig {
             sampling_step: 0.005,
             ..PpfConfig::default()

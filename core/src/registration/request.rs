@@ -17,7 +17,7 @@ use crate::math::{Point, Pose, Real, UnitVector, Vector};
 use crate::report::Timings;
 use crate::rng::SplitMix64;
 use crate::scene::surface::{sample_surface, thin};
-use crate::scene::{FunctionalKind, FunctionalObject, TaskFrame};
+use crate::task::{FunctionalKind, FunctionalObject, TaskFrame};
 
 /// Inline model clouds larger than this are refused (413): a model is an object, not a scene;
 /// the built-in models have 21 000–70 000 points at 3 mm.
@@ -331,10 +331,10 @@ pub fn run_register(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::registration::fixtures;
+    use crate::testing;
 
     fn lever_request(scene: &PointCloud) -> RegisterRequest {
-        let model = fixtures::lever_cloud(2000, 1);
+        let model = testing::lever_cloud(2000, 1);
         let (points, normals) = model.into_parts();
         let mut r = RegisterRequest::new(
             CloudInput::Points(scene.points().to_vec()),
@@ -347,12 +347,12 @@ mod tests {
     #[test]
     fn an_inline_model_is_found_and_bad_requests_say_why() {
         let mut rng = SplitMix64::new(3);
-        let truth = fixtures::random_pose(&mut rng);
-        let scene = fixtures::view(&fixtures::lever_cloud(6000, 9), &truth, 0.001, &mut rng);
+        let truth = testing::random_pose(&mut rng);
+        let scene = testing::view(&testing::lever_cloud(6000, 9), &truth, 0.001, &mut rng);
         let library = ModelLibrary::functional();
         let limits = DecodeLimits::default();
         let r = run_register(&library, &lever_request(&scene), &limits).unwrap();
-        let (rot, trans) = fixtures::pose_error(&r.pose, &truth);
+        let (rot, trans) = testing::pose_error(&r.pose, &truth);
         assert!(rot.to_degrees() < 2.0 && trans < 0.005, "{rot} {trans}");
         assert!(r.fitness > 0.5 && !r.hypotheses.is_empty(), "{}", r.fitness);
         assert!(r.timings.get("registration_icp").is_some());

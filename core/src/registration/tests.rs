@@ -1,12 +1,12 @@
 //! End-to-end registration tests: PPF + ICP on noisy partial views of an asymmetric lever and a
 //! box, clutter, a scene without the object, and the refused inputs.
 
-use super::fixtures::{self, box_pose_error, pose_error};
 use super::*;
 use crate::cloud::PointCloud;
 use crate::error::Error;
 use crate::math::{Point, Pose, Real, Vector};
 use crate::rng::SplitMix64;
+use crate::testing::{self, box_pose_error, pose_error};
 
 const MAX_ROTATION_DEG: Real = 2.0;
 const MAX_TRANSLATION: Real = 0.005;
@@ -24,8 +24,8 @@ fn success_count(
     let mut successes = 0;
     for trial in 0..trials {
         let mut rng = SplitMix64::new(seed + trial);
-        let truth = fixtures::random_pose(&mut rng);
-        let scene = fixtures::view(&surface(1000 + trial), &truth, 0.001, &mut rng);
+        let truth = testing::random_pose(&mut rng);
+        let scene = testing::view(&surface(1000 + trial), &truth, 0.001, &mut rng);
         let r = register(
             &model,
             model_cloud,
@@ -53,11 +53,11 @@ fn success_count(
 
 #[test]
 fn lever_is_found_in_at_least_95_percent_of_random_partial_views() {
-    let model_cloud = fixtures::lever_cloud(2000, 1);
+    let model_cloud = testing::lever_cloud(2000, 1);
     let trials = 40;
     let ok = success_count(
         &model_cloud,
-        |s| fixtures::lever_cloud(3000, s),
+        |s| testing::lever_cloud(3000, s),
         pose_error,
         trials,
         7000,
@@ -69,11 +69,11 @@ fn lever_is_found_in_at_least_95_percent_of_random_partial_views() {
 #[test]
 fn box_is_found_in_at_least_95_percent_of_random_partial_views() {
     let dims = [0.1, 0.07, 0.05];
-    let model_cloud = fixtures::box_cloud(dims, 2000, 2);
+    let model_cloud = testing::box_cloud(dims, 2000, 2);
     let trials = 40;
     let ok = success_count(
         &model_cloud,
-        |s| fixtures::box_cloud(dims, 3000, s),
+        |s| testing::box_cloud(dims, 3000, s),
         box_pose_error,
         trials,
         8000,
@@ -85,7 +85,7 @@ fn box_is_found_in_at_least_95_percent_of_random_partial_views() {
 fn with_wall(object: &PointCloud, rng: &mut SplitMix64) -> PointCloud {
     let (mut points, mut normals) = object.clone().into_parts();
     let mut normals = normals.take().unwrap();
-    let (wp, wn) = fixtures::wall(0.7, 0.3, 3000, rng);
+    let (wp, wn) = testing::wall(0.7, 0.3, 3000, rng);
     points.extend(wp);
     normals.extend(wn);
     PointCloud::new(points)
@@ -96,12 +96,12 @@ fn with_wall(object: &PointCloud, rng: &mut SplitMix64) -> PointCloud {
 
 #[test]
 fn lever_in_front_of_a_wall_and_a_scene_without_it() {
-    let model_cloud = fixtures::lever_cloud(2000, 1);
+    let model_cloud = testing::lever_cloud(2000, 1);
     let model = PpfModel::build(&model_cloud, &PpfConfig::default()).unwrap();
     let config = RegistrationConfig::default();
     let mut rng = SplitMix64::new(31);
-    let truth = fixtures::random_pose(&mut rng);
-    let object = fixtures::view(&fixtures::lever_cloud(3000, 77), &truth, 0.001, &mut rng);
+    let truth = testing::random_pose(&mut rng);
+    let object = testing::view(&testing::lever_cloud(3000, 77), &truth, 0.001, &mut rng);
     let scene = with_wall(&object, &mut rng);
     let found = register(&model, &model_cloud, &scene, &config, &mut rng).unwrap();
     let (rot, trans) = pose_error(&found.pose, &truth);
@@ -153,13 +153,13 @@ fn lever_in_front_of_a_wall_and_a_scene_without_it() {
 // Line 14: hypotheses estimated in T_init's frame and composed with it land in the scene frame.
 #[test]
 fn an_initial_pose_is_composed_into_the_scene_frame() {
-    let model_cloud = fixtures::lever_cloud(2000, 1);
+    let model_cloud = testing::lever_cloud(2000, 1);
     let model = PpfModel::build(&model_cloud, &PpfConfig::default()).unwrap();
     let mut rng = SplitMix64::new(41);
-    let truth = fixtures::random_pose(&mut rng);
-    let scene = fixtures::view(&fixtures::lever_cloud(3000, 78), &truth, 0.001, &mut rng);
+    let truth = testing::random_pose(&mut rng);
+    let scene = testing::view(&testing::lever_cloud(3000, 78), &truth, 0.001, &mut rng);
     let config = RegistrationConfig {
-        init_pose: Some(fixtures::random_pose(&mut rng)),
+        init_pose: Some(testing::random_pose(&mut rng)),
         ..RegistrationConfig::default()
     };
     let r = register(&model, &model_cloud, &scene, &config, &mut rng).unwrap();
@@ -174,7 +174,7 @@ fn an_initial_pose_is_composed_into_the_scene_frame() {
 
 #[test]
 fn refused_inputs_say_why() {
-    let model_cloud = fixtures::lever_cloud(500, 1);
+    let model_cloud = testing::lever_cloud(500, 1);
     let model = PpfModel::build(&model_cloud, &PpfConfig::default()).unwrap();
     let config = RegistrationConfig::default();
     let mut rng = SplitMix64::new(1);

@@ -17,16 +17,6 @@ pub const MIN_RETURNED_RATE_HZ: Real = 1.0;
 /// Highest accepted rate (Hz): the 1 kHz of the trajectory the energy is computed on.
 pub const MAX_RETURNED_RATE_HZ: Real = 1000.0;
 
-impl SegmentKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            SegmentKind::ToPreGrasp => "to_pre_grasp",
-            SegmentKind::Approach => "approach",
-            SegmentKind::Close => "close",
-        }
-    }
-}
-
 /// One segment of a [`SampledTrajectory`]: it runs from sample `first` to sample `last`
 /// (indices into the returned arrays, both included; `last` is the next segment's `first`).
 #[derive(Debug, Clone, Copy, PartialEq)]

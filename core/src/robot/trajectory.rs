@@ -61,11 +61,14 @@ impl PickTrajectoryConfig {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SegmentKind {
-    ToPreGrasp,
-    Approach,
-    Close,
+crate::named_enum! {
+    /// The phases of a pick motion, in the order the arm runs them.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum SegmentKind: "trajectory segment" {
+        ToPreGrasp = "to_pre_grasp",
+        Approach = "approach",
+        Close = "close",
+    }
 }
 
 /// Samples `start..start + len` of a [`JointTrajectory`] belong to this segment.

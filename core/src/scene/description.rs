@@ -11,21 +11,14 @@ use crate::math::parry::shape::Cuboid;
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
 use crate::scene::shape::{Label, SceneObject, TABLE_LABEL};
 
-/// The frame a scene's poses are expressed in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SceneFrame {
-    /// Table top center at the origin, +z the table normal (the generator's frame).
-    Table,
-    /// The camera's optical frame (+z forward, +x right, +y down); the camera pose is identity.
-    Camera,
-}
-
-impl SceneFrame {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            SceneFrame::Table => "table",
-            SceneFrame::Camera => "camera",
-        }
+crate::named_enum! {
+    /// The frame a scene's poses are expressed in.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum SceneFrame: "scene frame" {
+        /// Table top center at the origin, +z the table normal (the generator's frame).
+        Table = "table",
+        /// The camera's optical frame (+z forward, +x right, +y down); the camera pose is identity.
+        Camera = "camera",
     }
 }
 

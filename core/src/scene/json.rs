@@ -398,10 +398,10 @@ fn parse_pose(what: &str, m: &[Real; 16]) -> Result<Pose> {
 
 #[cfg(test)]
 mod tests {
-    use crate::eval::fixtures;
     use crate::math::{Pose, Real, Rotation, Vector};
     use crate::scene::shape::box_mesh;
     use crate::scene::{CloudRecord, ObjectShape, Scene};
+    use crate::testing;
 
     /// A table-frame scene with `seed` holding one object of every shape kind, each turned about
     /// two axes.
@@ -423,12 +423,12 @@ mod tests {
                     Rotation::from_axis_angle(&Vector::z_axis(), 0.7 * k + 0.1)
                         * Rotation::from_axis_angle(&Vector::x_axis(), 0.3 * k),
                 );
-                fixtures::object(i as u32 + 1, shape, pose)
+                testing::object(i as u32 + 1, shape, pose)
             })
             .collect();
         Scene {
             seed,
-            ..fixtures::scene(objects)
+            ..testing::scene(objects)
         }
     }
 

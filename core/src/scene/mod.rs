@@ -4,8 +4,6 @@
 //! meshes). Generating and rendering scenes is the offline tooling's (`grasp-sim`).
 
 pub mod description;
-pub mod functional;
-pub mod functional_truth;
 pub mod json;
 pub mod library;
 pub mod mesh;
@@ -18,8 +16,6 @@ pub mod surface;
 pub mod ycb;
 
 pub use description::{Camera, Scene, SceneFrame, Table};
-pub use functional::{FunctionalKind, FunctionalObject, FunctionalPart, TaskFrame};
-pub use functional_truth::FunctionalTruth;
 pub use json::{CloudRecord, MeshResolver};
 pub use library::{LibraryObject, ObjectLibrary};
 pub use mesh::Mesh;
@@ -28,7 +24,5 @@ pub use shape::{Label, ObjectShape, SceneObject, TABLE_LABEL};
 pub use spec::ShapeSpec;
 pub use ycb::{Split, YcbSplit};
 
-#[cfg(any(test, feature = "testing"))]
-pub mod fixtures;
 #[cfg(test)]
-mod shipped_example;
+mod tests;

@@ -80,8 +80,8 @@ mod tests {
     use super::*;
     use crate::math::{Rotation, Vector};
     use crate::rng::SplitMix64;
-    use crate::scene::fixtures::{facing_table, object};
     use crate::scene::shape::ObjectShape;
+    use crate::testing::{facing_table, object};
     use proptest::prelude::*;
 
     fn two_objects() -> Scene {

@@ -470,7 +470,7 @@ mod tests {
     /// and on a convex shape the far side, as for the primitive.
     #[test]
     fn exits_leave_the_wall_not_the_object() {
-        let u = crate::scene::fixtures::u_channel(0.05, 0.006, 0.05, 0.03);
+        let u = crate::testing::u_channel(0.05, 0.006, 0.05, 0.03);
         let pose = Pose::identity();
         // Entering the right wall's outer face (x = 0.05) going −x: out at x = 0.044.
         let (t, n) = u

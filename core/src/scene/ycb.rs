@@ -34,19 +34,12 @@ const TRAIN_SHARE: Real = 0.7;
 /// in meters (or not a YCB mesh).
 const SIDE_RANGE: (Real, Real) = (0.005, 0.6);
 
-/// Which half of the objects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Split {
-    Train,
-    Test,
-}
-
-impl Split {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Split::Train => "train",
-            Split::Test => "test",
-        }
+crate::named_enum! {
+    /// Which half of the objects.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum Split: "YCB split" {
+        Train = "train",
+        Test = "test",
     }
 }
 

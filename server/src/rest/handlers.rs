@@ -4,6 +4,7 @@ use axum::Json;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::IntoResponse;
+use grasp_api::pb;
 use grasp_api::rest::{self as dto, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline as core;
 
@@ -31,7 +32,7 @@ pub async fn plan(
 ) -> Result<Json<dto::PlanResponse>, ServiceError> {
     let request = core::PlanRequest::try_from(body)?;
     let response = state.service.plan(request).await?;
-    Ok(Json(dto::PlanResponse::from(&response)))
+    rest_response(pb::PlanResponse::from(&response))
 }
 
 /// Scores grasps against known shapes (inline meshes, primitives, library objects by id) or a
@@ -55,7 +56,18 @@ pub async fn evaluate(
 ) -> Result<Json<EvaluateResponse>, ServiceError> {
     let request = grasp_core::eval::EvaluateRequest::try_from(body)?;
     let response = state.service.evaluate(request).await?;
-    Ok(Json(EvaluateResponse::from(&response)))
+    rest_response(pb::EvaluateResponse::from(&response))
+}
+
+/// The REST body of a response, made from its gRPC message so that both transports carry the
+/// same numbers. The message is the server's own, so a failure here is an internal fault.
+pub(super) fn rest_response<M, R>(message: M) -> Result<Json<R>, ServiceError>
+where
+    R: TryFrom<M, Error = grasp_core::Error>,
+{
+    R::try_from(message)
+        .map(Json)
+        .map_err(|e| grasp_core::Error::Internal(format!("response transcoding: {e}")).into())
 }
 
 /// Liveness: the process answers.

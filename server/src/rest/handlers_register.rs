@@ -2,11 +2,13 @@
 
 use axum::Json;
 use axum::extract::State;
+use grasp_api::pb;
 use grasp_api::rest::{self as dto, RegisterRequest, RegisterResponse};
 use grasp_core::registration as core;
 
 use super::AppState;
 use super::extract::AppJson;
+use super::handlers::rest_response;
 use crate::error::ServiceError;
 
 /// Registers an object model (library id or inline cloud) in a scene cloud: PPF + ICP.
@@ -29,5 +31,5 @@ pub async fn register(
 ) -> Result<Json<RegisterResponse>, ServiceError> {
     let request = core::RegisterRequest::try_from(body)?;
     let response = state.service.register(request).await?;
-    Ok(Json(RegisterResponse::from(&response)))
+    rest_response(pb::RegisterResponse::from(&response))
 }

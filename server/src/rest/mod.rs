@@ -85,5 +85,4 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
 }
 
 #[cfg(test)]
-#[path = "tests.rs"]
 mod tests;

@@ -10,7 +10,7 @@
 //!
 //! What every arm gets: the whole rendered cloud (camera frame, camera at the origin), the
 //! table plane (a robot knows its table; the door's low camera sees more leaf than table and
-//! RANSAC would take the leaf for it, `pipeline::task_tests`), the same seed, up to
+//! RANSAC would take the leaf for it, `task::tests`), the same seed, up to
 //! `max_grasps` grasps. The robot check is off in every arm: the scenes' cameras are drawn around
 //! the object, and no UR5 placement belongs to them.
 
@@ -18,7 +18,6 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use grasp_core::cloud::io::CloudInput;
-use grasp_core::constraints::task::TaskDescriptor;
 use grasp_core::error::{Error, Result};
 use grasp_core::eval::ground_truth::{GroundTruthConfig, GroundTruthGrasp};
 use grasp_core::eval::metrics::{self, MetricsConfig};
@@ -26,12 +25,13 @@ use grasp_core::eval::verdict::{EvalConfig, Verdict};
 use grasp_core::grasp::Grasp;
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::{Point, Real};
-use grasp_core::pipeline::{
-    Pipeline, PlanRequest, PlanSwitches, PlannerKind, Rejections, TaskKind,
-};
+use grasp_core::pipeline::{Pipeline, PlanRequest, PlanSwitches, PlannerKind, Rejections};
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::functional::FunctionalKind;
-use grasp_core::scene::{FunctionalTruth, Scene};
+use grasp_core::scene::Scene;
+use grasp_core::task::FunctionalKind;
+use grasp_core::task::FunctionalTruth;
+use grasp_core::task::TaskDescriptor;
+use grasp_core::task::TaskKind;
 
 use crate::eval::pr_curve::{PrCurve, ScoredScene};
 use crate::eval::task_judge::{TaskJudge, TaskOutcome, TaskVerdict};
@@ -58,28 +58,20 @@ pub const MAX_DISTRACTORS: usize = 3;
 pub const TARGET_RECALL: Real = 0.6;
 pub const TARGET_PRECISION: Real = 0.9;
 
-/// One arm of Fig. 9.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Arm {
-    /// The planner's candidates, ranked, nothing filtered.
-    Planner,
-    /// + the scene constraints (eq. 2.12).
-    Scene,
-    /// + registration and the task constraints (eq. 2.13): `/plan` as served.
-    Full,
+grasp_core::named_enum! {
+    /// One arm of Fig. 9.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+    pub enum Arm: "task benchmark arm" {
+        /// The planner's candidates, ranked, nothing filtered.
+        Planner = "planner alone",
+        /// + the scene constraints (eq. 2.12).
+        Scene = "+ scene constraints (eq. 2.12)",
+        /// + registration and the task constraints (eq. 2.13): `/plan` as served.
+        Full = "full (eqs. 2.12 + 2.13, registration)",
+    }
 }
 
 impl Arm {
-    pub const ALL: [Arm; 3] = [Arm::Planner, Arm::Scene, Arm::Full];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Arm::Planner => "planner alone",
-            Arm::Scene => "+ scene constraints (eq. 2.12)",
-            Arm::Full => "full (eqs. 2.12 + 2.13, registration)",
-        }
-    }
-
     pub fn switches(self) -> PlanSwitches {
         PlanSwitches {
             scene_constraints: self != Arm::Planner,
@@ -131,14 +123,6 @@ pub struct BenchScene {
     pub truth: FunctionalTruth,
     pub cloud: Vec<Point>,
     pub ground_truth: Vec<GroundTruthGrasp>,
-}
-
-pub fn task_kind(kind: FunctionalKind) -> TaskKind {
-    match kind {
-        FunctionalKind::DoorHandle => TaskKind::DoorHandle,
-        FunctionalKind::DrawerPull => TaskKind::DrawerPull,
-        FunctionalKind::KettleHandle => TaskKind::KettleHandle,
-    }
 }
 
 pub fn scene_seed(kind: FunctionalKind, index: usize) -> u64 {
@@ -229,7 +213,7 @@ pub fn run_arm(
     config: &BenchConfig,
 ) -> Result<ArmRun> {
     let mut request = PlanRequest::new(CloudInput::Points(scene.cloud.clone()));
-    request.task = task_kind(scene.kind);
+    request.task = TaskKind::from(scene.kind);
     request.planner = config.planner;
     request.max_grasps = config.max_grasps;
     request.num_points = config.num_points;

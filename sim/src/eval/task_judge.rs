@@ -15,15 +15,15 @@
 //! The task ground truth is the evaluator's own antipodal sampler run on the functional parts
 //! only, each sampled grasp kept when it passes the same judgement.
 
-use grasp_core::constraints::task::{TaskAssessment, TaskDescriptor, TaskFailure, assess};
 use grasp_core::error::Result;
 use grasp_core::eval::closing::Evaluator;
 use grasp_core::eval::ground_truth::{GroundTruthConfig, GroundTruthGrasp, sample_objects};
 use grasp_core::eval::verdict::{EvalConfig, Verdict, VerdictReason};
 use grasp_core::grasp::Grasp;
 use grasp_core::gripper::GripperGeometry;
-use grasp_core::scene::functional::TaskFrame;
 use grasp_core::scene::{Label, Scene};
+use grasp_core::task::TaskFrame;
+use grasp_core::task::{TaskAssessment, TaskDescriptor, TaskFailure, assess};
 
 /// Why a grasp does or does not serve the task, first failure first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -170,9 +170,9 @@ impl<'a> TaskJudge<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_core::eval::fixtures::{box_on_table, scene as on_table};
     use grasp_core::math::{Pose, Rotation, Vector, na};
-    use grasp_core::scene::functional::{FunctionalKind, FunctionalObject};
+    use grasp_core::task::{FunctionalKind, FunctionalObject};
+    use grasp_core::testing::{box_on_table, scene as on_table};
 
     /// The nominal door alone on a table, in the table frame; (all part labels, functional).
     fn door() -> (Scene, FunctionalObject, (Vec<Label>, Vec<Label>)) {

@@ -8,15 +8,15 @@
 //! `graspd-scene/1` ground truth, camera frame), `<t>.task.json` ([`TRUTH_FORMAT`]).
 //!
 //! [`FunctionalTruth`]: grasp_core::scene::FunctionalTruth
-//! [`TRUTH_FORMAT`]: grasp_core::scene::functional_truth::TRUTH_FORMAT
+//! [`TRUTH_FORMAT`]: grasp_core::task::TRUTH_FORMAT
 
 use grasp_core::cloud::io::ply;
 use grasp_core::error::{Error, Result};
 use grasp_core::math::{Point, Real};
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::functional::FunctionalKind;
 use grasp_core::scene::json::CloudRecord;
 use grasp_core::scene::shape::Label;
+use grasp_core::task::FunctionalKind;
 
 use crate::scene::functional_scene::generate_functional;
 use crate::scene::generate::GeneratorConfig;

@@ -17,10 +17,10 @@ use serde_json::{Value, json};
 
 use grasp_core::error::{Error, Result};
 use grasp_core::math::{Point, Real, pose_to_row_major};
-use grasp_core::scene::functional::{FunctionalKind, FunctionalObject};
 use grasp_core::scene::json::shape_json;
 use grasp_core::scene::library::OBJECT_FORMAT;
 use grasp_core::scene::shape::ObjectShape;
+use grasp_core::task::{FunctionalKind, FunctionalObject};
 
 /// Sides of a cylinder's polygon: the mesh lies within 0.5% of the radius of the cylinder.
 pub const CYLINDER_SEGMENTS: u32 = 32;

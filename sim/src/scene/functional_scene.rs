@@ -8,10 +8,10 @@ use grasp_core::error::Result;
 use grasp_core::math::parry::query;
 use grasp_core::math::{Point, Pose, Real, Rotation, Vector};
 use grasp_core::rng::SplitMix64;
-use grasp_core::scene::FunctionalTruth;
 use grasp_core::scene::description::{Camera, Scene};
-use grasp_core::scene::functional::{FunctionalKind, FunctionalObject, TaskFrame};
 use grasp_core::scene::shape::{Label, SceneObject};
+use grasp_core::task::FunctionalTruth;
+use grasp_core::task::{FunctionalKind, FunctionalObject, TaskFrame};
 
 use crate::scene::generate::{GeneratorConfig, generate, look_at};
 

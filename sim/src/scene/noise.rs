@@ -27,18 +27,20 @@ pub const REFERENCE_DEPTH: Real = 0.7;
 /// Depth difference (m) between 4-neighbours that marks a discontinuity.
 pub const EDGE_JUMP: Real = 0.01;
 
-/// The paper's lighting levels mapped to sensor noise (DESIGN.md §8), plus exact renders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum NoiseLevel {
-    /// Exact depth, no dropout.
-    None,
-    /// σ = 1.5 mm.
-    #[default]
-    Normal,
-    /// σ = 3 mm, more dropout.
-    LowLight,
-    /// σ = 2.5 mm, saturated patches.
-    HighLight,
+grasp_core::named_enum! {
+    /// The paper's lighting levels mapped to sensor noise (DESIGN.md §8), plus exact renders.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum NoiseLevel: "noise level" {
+        /// Exact depth, no dropout.
+        None = "none",
+        /// σ = 1.5 mm.
+        #[default]
+        Normal = "normal",
+        /// σ = 3 mm, more dropout.
+        LowLight = "low_light",
+        /// σ = 2.5 mm, saturated patches.
+        HighLight = "high_light",
+    }
 }
 
 /// The numbers behind a [`NoiseLevel`].
@@ -96,15 +98,6 @@ impl NoiseLevel {
                 patch_radius: (5.0, 15.0),
                 ..normal
             },
-        }
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            NoiseLevel::None => "none",
-            NoiseLevel::Normal => "normal",
-            NoiseLevel::LowLight => "low_light",
-            NoiseLevel::HighLight => "high_light",
         }
     }
 }
@@ -229,8 +222,8 @@ fn saturate(
 mod tests {
     use super::*;
     use grasp_core::math::{Pose, Vector};
-    use grasp_core::scene::fixtures::{facing_table, object};
     use grasp_core::scene::shape::ObjectShape;
+    use grasp_core::testing::{facing_table, object};
 
     use crate::scene::render::render;
 

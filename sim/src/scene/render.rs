@@ -225,8 +225,8 @@ mod tests {
     use super::*;
     use grasp_core::math::parry::query::PointQuery;
     use grasp_core::math::{Rotation, Vector};
-    use grasp_core::scene::fixtures::{facing_table, object};
     use grasp_core::scene::shape::ObjectShape;
+    use grasp_core::testing::{facing_table, object};
 
     fn pixel(frame: &DepthFrame, u: usize, v: usize) -> (Real, Option<Label>) {
         let i = v * frame.width as usize + u;

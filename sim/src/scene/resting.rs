@@ -206,8 +206,8 @@ fn inside(polygon: &[(Real, Real)], p: (Real, Real), margin: Real) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_core::scene::fixtures::u_channel;
     use grasp_core::scene::shape::{ObjectShape, box_mesh};
+    use grasp_core::testing::u_channel;
 
     fn vertices(shape: &ObjectShape) -> Vec<Point> {
         match shape {

@@ -234,4 +234,5 @@ pub fn encode_png16(
 }
 
 #[cfg(test)]
+#[path = "depth_tests.rs"]
 mod tests;

@@ -16,8 +16,7 @@ use crate::network::decode::APPROACH_SPINS;
 use crate::network::{self, NetworkInput, NetworkModel};
 use crate::pipeline::preprocess::{PreprocessInput, Preprocessed, preprocess};
 use crate::pipeline::{
-    CloudStats, FrameSource, ModelInfo, PlanRequest, PlanResponse, PlanTask, PlannedGrasp,
-    RobotPlan, TaskGeometry, TaskReport, focus_samples, locate_task, plan_grasp, task_axes,
+    CloudStats, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, RobotPlan, plan_grasp,
 };
 use crate::planner::{
     ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
@@ -25,6 +24,9 @@ use crate::planner::{
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
 use crate::report::{RejectReason, RejectedLog, Rejections, Timings};
 use crate::rng::SplitMix64;
+use crate::task::{
+    FrameSource, PlanTask, TaskGeometry, TaskReport, focus_samples, locate_task, task_axes,
+};
 use crate::view::{ObjectCloud, SceneView};
 
 /// What a plan carries from stage to stage: its inputs, the one random stream seeded by the
@@ -337,7 +339,7 @@ pub(super) fn task_filter(
             let contacts_known = ctx.switches.scene_constraints;
             let (rejected, log) = (&mut ctx.rejected, &mut ctx.log);
             ctx.timings.measure("task_filter", || {
-                crate::pipeline::task_filter(g, accepted, contacts_known, rejected, log)
+                crate::task::task_filter(g, accepted, contacts_known, rejected, log)
             })
         }
         _ => accepted,

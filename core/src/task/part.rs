@@ -3,8 +3,8 @@
 //! the kettle body), judged against the registered model's part labels placed in the cloud frame.
 
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
-use crate::scene::functional::FunctionalObject;
 use crate::scene::shape::ObjectShape;
+use crate::task::FunctionalObject;
 
 /// How far (m) a pad contact may lie from the registered functional part and still be on it.
 ///
@@ -13,7 +13,7 @@ use crate::scene::shape::ObjectShape;
 /// contact patch's own offset (the mean of the points within the scene filter's 3 mm contact
 /// band, at normal-light noise σ = 1.5 mm), rounded up to 1 cm. It stays below the gaps a
 /// grasp beside the part would have to close: the lever and the bar stand 45–60 and 25–35 mm off
-/// their leaf and cabinet (`scene::functional`), and the kettle's grip bar 40–50 mm off its body.
+/// their leaf and cabinet (`task::functional`), and the kettle's grip bar 40–50 mm off its body.
 /// What it does not cover is a real object larger than the nominal model: a contact on the
 /// last centimeters of a 14 cm lever registered as the nominal 12 cm one counts as off the part,
 /// a refusal, never a false acceptance.
@@ -91,10 +91,10 @@ impl PartGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constraints::task::{TaskDescriptor, TaskFailure, assess};
     use crate::grasp::Grasp;
     use crate::math::{Rotation, Vector, na};
-    use crate::scene::functional::FunctionalKind;
+    use crate::task::FunctionalKind;
+    use crate::task::{TaskDescriptor, TaskFailure, assess};
 
     /// A grasp closing along `closing`, approaching along `approach`, centered at `at`.
     fn grasp(at: Point, closing: Vector, approach: Vector) -> Grasp {

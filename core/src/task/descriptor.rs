@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::math::{Real, UnitVector, Vector};
-use crate::scene::functional::{FunctionalKind, TaskFrame};
+use crate::task::{FunctionalKind, TaskFrame};
 
 /// Default permitted deviation θ_max between f_j and f_req (the paper's; DESIGN.md §4 stage 11).
 pub const DEFAULT_THETA_MAX_DEG: Real = 30.0;
@@ -26,17 +26,19 @@ pub const DOOR_LEVER_TORQUE_NM: Real = 1.0;
 /// Weight of a full 1.5 l kettle, ≈ 1.5 kg × 9.81 m/s², the force the lift must carry.
 pub const KETTLE_LIFT_FORCE_N: Real = 15.0;
 
-/// Which axis of the grasp frame carries the task's force (grasp frame of DESIGN.md §2: x closing,
-/// y along the pads, z approach).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ForceAxis {
-    /// ±x: the pads push along the closing direction (pressing a lever down between them).
-    /// Sign-free, since a parallel gripper pushes either way and T ≡ T·Rz(π).
-    Closing,
-    /// ±y: friction along the pads carries the load (lifting a handle bar held across).
-    Pads,
-    /// −z: the gripper pulls back along its approach (pulling a drawer out).
-    Retract,
+crate::named_enum! {
+    /// Which axis of the grasp frame carries the task's force (grasp frame of DESIGN.md §2: x
+    /// closing, y along the pads, z approach).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ForceAxis: "task force_axis" {
+        /// ±x: the pads push along the closing direction (pressing a lever down between them).
+        /// Sign-free, since a parallel gripper pushes either way and T ≡ T·Rz(π).
+        Closing = "closing",
+        /// ±y: friction along the pads carries the load (lifting a handle bar held across).
+        Pads = "pads",
+        /// −z: the gripper pulls back along its approach (pulling a drawer out).
+        Retract = "retract",
+    }
 }
 
 impl ForceAxis {
@@ -46,14 +48,6 @@ impl ForceAxis {
             ForceAxis::Closing => (r * Vector::x(), true),
             ForceAxis::Pads => (r * Vector::y(), true),
             ForceAxis::Retract => (-(r * Vector::z()), false),
-        }
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ForceAxis::Closing => "closing",
-            ForceAxis::Pads => "pads",
-            ForceAxis::Retract => "retract",
         }
     }
 }

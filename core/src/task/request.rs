@@ -7,47 +7,11 @@
 //! (explicit, or from a `model_id`); θ_max defaults to 30°, τ_min to 0 and F to
 //! [`OPERATING_FORCE_N`]. `pick` takes none of these fields.
 
-use crate::constraints::task::{
-    DEFAULT_THETA_MAX_DEG, ForceAxis, OPERATING_FORCE_N, TaskDescriptor,
-};
 use crate::error::{Error, Result};
-use crate::math::{Point, Real, UnitVector, Vector};
-use crate::pipeline::TaskKind;
-use crate::scene::functional::{FunctionalKind, TaskFrame};
-
-/// Vectors shorter than this (in the request's units) have no direction: a zero-length axis or
-/// force direction is refused rather than normalized into noise.
-const MIN_DIRECTION_NORM: Real = 1e-9;
-
-impl ForceAxis {
-    pub const ALL: [ForceAxis; 3] = [ForceAxis::Closing, ForceAxis::Pads, ForceAxis::Retract];
-}
-
-impl std::str::FromStr for ForceAxis {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        ForceAxis::ALL
-            .into_iter()
-            .find(|a| a.as_str() == s)
-            .ok_or_else(|| Error::Unknown {
-                what: "task force_axis",
-                name: s.to_owned(),
-                expected: ForceAxis::ALL.map(ForceAxis::as_str).join(", "),
-            })
-    }
-}
-
-impl TaskKind {
-    /// The functional object of a built-in task (`None` for `pick` and `custom`).
-    pub fn functional(self) -> Option<FunctionalKind> {
-        match self {
-            TaskKind::DoorHandle => Some(FunctionalKind::DoorHandle),
-            TaskKind::DrawerPull => Some(FunctionalKind::DrawerPull),
-            TaskKind::KettleHandle => Some(FunctionalKind::KettleHandle),
-            TaskKind::Pick | TaskKind::Custom => None,
-        }
-    }
-}
+use crate::math::Real;
+use crate::task::{
+    DEFAULT_THETA_MAX_DEG, ForceAxis, OPERATING_FORCE_N, TaskDescriptor, TaskFrame, TaskKind,
+};
 
 /// The request's task fields beyond `kind`; `None` keeps the kind's value.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -159,44 +123,10 @@ pub fn resolve_task(kind: TaskKind, params: &TaskParams) -> Result<Option<PlanTa
     }))
 }
 
-/// A task frame from untrusted numbers: a finite origin, a nonzero force direction and, when
-/// given, a nonzero rotation axis (both normalized).
-pub fn task_frame(
-    origin: Point,
-    force_direction: Vector,
-    rotation_axis: Option<Vector>,
-) -> Result<TaskFrame> {
-    if !origin.iter().all(|v| v.is_finite()) {
-        return Err(Error::invalid(
-            "task.frame.origin",
-            format!("must be finite, got {:?}", origin.coords.as_slice()),
-        ));
-    }
-    let direction = |field: &str, v: Vector| -> Result<UnitVector> {
-        let norm = v.norm();
-        if !(norm.is_finite() && norm > MIN_DIRECTION_NORM) {
-            return Err(Error::invalid(
-                field,
-                format!(
-                    "must be a finite vector of nonzero length, got [{}, {}, {}]",
-                    v.x, v.y, v.z
-                ),
-            ));
-        }
-        Ok(UnitVector::new_unchecked(v / norm))
-    };
-    Ok(TaskFrame {
-        origin,
-        force_direction: direction("task.frame.force_direction", force_direction)?,
-        rotation_axis: rotation_axis
-            .map(|a| direction("task.frame.rotation_axis", a))
-            .transpose()?,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::task::FunctionalKind;
 
     #[test]
     fn builtin_kinds_resolve_with_overrides_and_pick_takes_none() {
@@ -209,9 +139,12 @@ mod tests {
             ..TaskParams::default()
         };
         assert!(resolve_task(TaskKind::Pick, &with_theta).is_err());
-        let door = resolve_task(TaskKind::DoorHandle, &with_theta)
-            .unwrap()
-            .unwrap();
+        let door = resolve_task(
+            TaskKind::Functional(FunctionalKind::DoorHandle),
+            &with_theta,
+        )
+        .unwrap()
+        .unwrap();
         assert!((door.descriptor.theta_max.to_degrees() - 20.0).abs() < 1e-12);
         assert_eq!(door.descriptor.model_id.as_deref(), Some("door_lever"));
         assert_eq!(door.descriptor.force_axis, ForceAxis::Closing);
@@ -225,7 +158,7 @@ mod tests {
                 theta_max_deg: Some(deg),
                 ..TaskParams::default()
             };
-            let msg = resolve_task(TaskKind::KettleHandle, &p)
+            let msg = resolve_task(TaskKind::Functional(FunctionalKind::KettleHandle), &p)
                 .unwrap_err()
                 .to_string();
             assert!(
@@ -237,7 +170,7 @@ mod tests {
             theta_max_deg: Some(90.0),
             ..TaskParams::default()
         };
-        assert!(resolve_task(TaskKind::KettleHandle, &p).is_ok());
+        assert!(resolve_task(TaskKind::Functional(FunctionalKind::KettleHandle), &p).is_ok());
         let msg = resolve_task(TaskKind::Custom, &TaskParams::default())
             .unwrap_err()
             .to_string();
@@ -254,34 +187,8 @@ mod tests {
             tau_min_nm: Some(-1.0),
             ..TaskParams::default()
         };
-        assert!(resolve_task(TaskKind::DoorHandle, &negative).is_err());
+        assert!(resolve_task(TaskKind::Functional(FunctionalKind::DoorHandle), &negative).is_err());
         let msg = "sideways".parse::<ForceAxis>().unwrap_err().to_string();
         assert!(msg.contains("sideways") && msg.contains("retract"), "{msg}");
-    }
-
-    #[test]
-    fn frames_refuse_zero_length_directions_and_normalize_the_rest() {
-        let msg = task_frame(Point::origin(), Vector::zeros(), None)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            msg.contains("force_direction") && msg.contains("nonzero"),
-            "{msg}"
-        );
-        let msg = task_frame(Point::origin(), Vector::z(), Some(Vector::zeros()))
-            .unwrap_err()
-            .to_string();
-        assert!(msg.contains("rotation_axis"), "{msg}");
-        assert!(task_frame(Point::new(Real::NAN, 0.0, 0.0), Vector::z(), None).is_err());
-        let f = task_frame(Point::origin(), Vector::new(0.0, 0.0, 2.0), None).unwrap();
-        assert!((f.force_direction.into_inner() - Vector::z()).norm() < 1e-15);
-        let custom = TaskParams {
-            force_axis: Some(ForceAxis::Pads),
-            frame: Some(f),
-            ..TaskParams::default()
-        };
-        let t = resolve_task(TaskKind::Custom, &custom).unwrap().unwrap();
-        assert_eq!(t.descriptor.tau_min, 0.0);
-        assert_eq!(t.frame, Some(f));
     }
 }

@@ -1,34 +1,27 @@
-//! The task stages of `/plan` after the task is placed ([`super::task_locate`]): the
+//! The task stages of `/plan` after the task is placed ([`crate::task::locate`]): the
 //! task filter of eq. 2.13 between the scene filter and the selection, the final score, and the
 //! log of rejected candidates.
 
 use crate::cloud::fps;
 use crate::constraints::scene::Accepted;
-use crate::constraints::task::{ForceAxis, TaskAssessment, TaskDescriptor, TaskFailure, assess};
-use crate::constraints::task_part::{PART_TOLERANCE, PartGeometry};
 use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
-use crate::pipeline::TaskKind;
 use crate::report::{RejectReason, RejectedLog, Rejections};
 use crate::rng::SplitMix64;
-use crate::scene::functional::TaskFrame;
+use crate::task::TaskFrame;
+use crate::task::TaskKind;
+use crate::task::{ForceAxis, TaskAssessment, TaskDescriptor, TaskFailure, assess};
+use crate::task::{PART_TOLERANCE, PartGeometry};
 
-/// Where the task frame of a plan came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FrameSource {
-    /// The request's explicit `frame`.
-    Request,
-    /// The registered object model's task frame.
-    Registration,
-}
-
-impl FrameSource {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            FrameSource::Request => "request",
-            FrameSource::Registration => "registration",
-        }
+crate::named_enum! {
+    /// Where the task frame of a plan came from.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum FrameSource: "task frame source" {
+        /// The request's explicit `frame`.
+        Request = "request",
+        /// The registered object model's task frame.
+        Registration = "registration",
     }
 }
 
@@ -42,7 +35,7 @@ pub struct ObjectRegistration {
     pub rmse: Real,
     pub iterations: usize,
     pub converged: bool,
-    /// The functional part's own refinement ([`super::task_locate`]): the pose the task frame
+    /// The functional part's own refinement ([`crate::task::locate`]): the pose the task frame
     /// and the part labels were placed with, and its fitness; `None` when it did not run.
     pub part_pose: Option<Pose>,
     pub part_fitness: Option<Real>,

@@ -10,57 +10,10 @@
 use std::f64::consts::FRAC_PI_2;
 
 use crate::error::Result;
-use crate::math::{Point, Pose, Real, Rotation, UnitVector, Vector};
+use crate::math::{Point, Pose, Real, Rotation, Vector};
 use crate::rng::SplitMix64;
 use crate::scene::shape::{Label, ObjectShape, SceneObject};
-
-/// The three functional tasks of the paper (§2.3, Fig. 9).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum FunctionalKind {
-    DoorHandle,
-    DrawerPull,
-    KettleHandle,
-}
-
-impl FunctionalKind {
-    pub const ALL: [FunctionalKind; 3] = [
-        FunctionalKind::DoorHandle,
-        FunctionalKind::DrawerPull,
-        FunctionalKind::KettleHandle,
-    ];
-
-    /// The task name of the API (`task.kind`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            FunctionalKind::DoorHandle => "door_handle",
-            FunctionalKind::DrawerPull => "drawer_pull",
-            FunctionalKind::KettleHandle => "kettle_handle",
-        }
-    }
-}
-
-/// What the task needs from a grasp, in the object frame (eq. 2.13's f_req and rotation axis).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TaskFrame {
-    /// A point on the rotation axis; for a task without one, the functional part's center.
-    pub origin: Point,
-    /// The axis the functional part turns about (the door lever's spindle); `None` for a pure
-    /// translation (pulling a drawer, lifting a kettle), where no lever arm applies.
-    pub rotation_axis: Option<UnitVector>,
-    /// The direction the gripper must push or pull the functional part in.
-    pub force_direction: UnitVector,
-}
-
-impl TaskFrame {
-    /// The same frame seen from the parent frame of `pose`.
-    pub fn transformed(&self, pose: &Pose) -> Self {
-        Self {
-            origin: pose * self.origin,
-            rotation_axis: self.rotation_axis.map(|a| pose.rotation * a),
-            force_direction: pose.rotation * self.force_direction,
-        }
-    }
-}
+use crate::task::{FunctionalKind, TaskFrame};
 
 /// One rigid part of a functional object, posed in the object frame.
 #[derive(Debug, Clone)]

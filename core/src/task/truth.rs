@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, UnitVector, Vector, pose_from_row_major, pose_to_row_major};
-use crate::scene::functional::{FunctionalKind, TaskFrame};
 use crate::scene::shape::Label;
+use crate::task::{FunctionalKind, TaskFrame};
 
 /// The value of a truth file's `format` field.
 pub const TRUTH_FORMAT: &str = "graspd-task-truth/1";

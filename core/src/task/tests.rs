@@ -4,17 +4,18 @@
 //! and the force direction and the torque must meet eq. 2.13 in the true frame.
 
 use crate::cloud::io::CloudInput;
-use crate::constraints::task::{TaskDescriptor, assess};
 use crate::eval::{EvalConfig, Evaluator};
 use crate::gripper::GripperGeometry;
 use crate::math::parry::shape::Cuboid;
 use crate::math::{Point, Real, Vector};
 use crate::pipeline::{
-    FrameSource, Pipeline, PlanRequest, PlanResponse, PlanSwitches, PlannerKind, RejectReason,
-    TaskKind, TaskParams, task_frame,
+    Pipeline, PlanRequest, PlanResponse, PlanSwitches, PlannerKind, RejectReason,
 };
-use crate::scene::functional::FunctionalKind;
-use crate::scene::{FunctionalTruth, Scene};
+use crate::scene::Scene;
+use crate::task::FunctionalKind;
+use crate::task::FunctionalTruth;
+use crate::task::{FrameSource, TaskKind, TaskParams, task_frame};
+use crate::task::{TaskDescriptor, assess};
 
 struct Example {
     kind: FunctionalKind,
@@ -44,14 +45,6 @@ const EXAMPLES: [Example; 3] = [
     },
 ];
 
-fn task_kind(kind: FunctionalKind) -> TaskKind {
-    match kind {
-        FunctionalKind::DoorHandle => TaskKind::DoorHandle,
-        FunctionalKind::DrawerPull => TaskKind::DrawerPull,
-        FunctionalKind::KettleHandle => TaskKind::KettleHandle,
-    }
-}
-
 /// The plan request of an example: its cloud, its task, and its support plane from the scene
 /// file (a robot knows its floor or table; the door example's camera, low in front of the door
 /// as a robot's would be, sees more leaf than table, and RANSAC's dominant plane is then the leaf:
@@ -59,7 +52,7 @@ fn task_kind(kind: FunctionalKind) -> TaskKind {
 fn request(example: &Example) -> PlanRequest {
     let (scene, _) = Scene::from_json(example.scene).unwrap();
     let mut r = PlanRequest::new(CloudInput::Ply(example.ply.to_vec()));
-    r.task = task_kind(example.kind);
+    r.task = TaskKind::from(example.kind);
     r.planner = PlannerKind::Geometric;
     r.max_grasps = 10;
     r.table = Some(scene.table.plane());
@@ -116,7 +109,7 @@ fn every_returned_grasp_serves_the_task_on_the_true_object() {
             .task
             .as_ref()
             .expect("a functional plan reports its task");
-        assert_eq!(task.kind, task_kind(example.kind));
+        assert_eq!(task.kind, TaskKind::from(example.kind));
         assert_eq!(task.source, Some(FrameSource::Registration), "{task:?}");
         let registration = task.registration.as_ref().unwrap();
         let truth = FunctionalTruth::from_json(example.truth).unwrap();
@@ -232,7 +225,7 @@ fn an_explicit_frame_skips_registration_and_the_part_test() {
     r.return_rejected = true;
     let f = truth.task_frame;
     r.task_params = TaskParams {
-        force_axis: Some(crate::constraints::task::ForceAxis::Pads),
+        force_axis: Some(crate::task::ForceAxis::Pads),
         frame: Some(task_frame(f.origin, f.force_direction.into_inner(), None).unwrap()),
         ..TaskParams::default()
     };
@@ -269,7 +262,7 @@ fn an_untrusted_registration_returns_no_grasp_and_says_why() {
     let mut r = PlanRequest::new(CloudInput::Ply(
         include_bytes!("../../../examples/scene.ply").to_vec(),
     ));
-    r.task = TaskKind::DoorHandle;
+    r.task = TaskKind::Functional(FunctionalKind::DoorHandle);
     r.planner = PlannerKind::Geometric;
     let response = pipeline.plan(&r).unwrap();
     let task = response.task.as_ref().unwrap();
@@ -312,7 +305,7 @@ fn a_frame_for_pick_or_a_bad_custom_task_is_refused_before_any_work() {
     let pipeline = Pipeline::default();
     let mut r = request(&EXAMPLES[2]);
     r.task = TaskKind::Custom;
-    r.task_params.force_axis = Some(crate::constraints::task::ForceAxis::Pads);
+    r.task_params.force_axis = Some(crate::task::ForceAxis::Pads);
     r.task_params.theta_max_deg = Some(120.0);
     r.task_params.frame = Some(task_frame(Point::origin(), Vector::z(), None).unwrap());
     let msg = pipeline.plan(&r).unwrap_err().to_string();

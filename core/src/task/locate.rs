@@ -3,7 +3,7 @@
 //! prepared object cloud, followed by a refinement of the functional part alone.
 //!
 //! Why the second step: the model library holds one nominal object per task, while real doors,
-//! drawers and kettles vary (`scene::functional` draws lever lengths of 10–14 cm, spindles 5–7 cm
+//! drawers and kettles vary (`task::functional` draws lever lengths of 10–14 cm, spindles 5–7 cm
 //! from the edge of 30–45 cm leaves, kettle radii of 7–9 cm). The whole-object fit is dominated by
 //! the large mount (the leaf, the cabinet, the body) and leaves the handle centimeters off,
 //! which is more than the task filter's part tolerance; and a box-like mount seen from one side
@@ -15,13 +15,10 @@
 //! the part labels.
 
 use crate::cloud::PointCloud;
-use crate::constraints::task_part::PartGeometry;
 use crate::error::Result;
 use crate::geometry::Plane;
 use crate::math::parry::query;
 use crate::math::{Point, Pose, Real, Rotation, Vector};
-use crate::pipeline::task::PlanTask;
-use crate::pipeline::{FrameSource, ObjectRegistration, TaskGeometry, TaskReport};
 use crate::registration::request::UPRIGHT_TILT;
 use crate::registration::{
     IcpConfig, IcpTarget, ModelLibrary, Registration, RegistrationConfig, RegistrationModel,
@@ -29,7 +26,10 @@ use crate::registration::{
 };
 use crate::report::Timings;
 use crate::rng::SplitMix64;
-use crate::scene::functional::FunctionalObject;
+use crate::task::FunctionalObject;
+use crate::task::PartGeometry;
+use crate::task::PlanTask;
+use crate::task::{FrameSource, ObjectRegistration, TaskGeometry, TaskReport};
 
 /// Registrations below this fitness (the fraction of camera-facing model points within the
 /// final 8 mm ICP gate of the scene) are not trusted to place a task frame: the plan then
@@ -298,7 +298,7 @@ fn refine_functional_group(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::functional::FunctionalKind;
+    use crate::task::FunctionalKind;
 
     #[test]
     fn functional_groups_are_the_handle_and_what_holds_it_but_not_the_mount() {

@@ -3,16 +3,16 @@
 //! close on one wall of a channel, which a convex-hull model would call a collision).
 
 use crate::eval::closing::Evaluator;
-use crate::eval::fixtures::{object, scene, top_down};
 use crate::eval::ground_truth::{self, GroundTruthConfig};
 use crate::eval::verdict::{EvalConfig, Verdict, VerdictReason};
 use crate::grasp::Grasp;
 use crate::gripper::GripperGeometry;
 use crate::math::{Pose, Real, Rotation, Vector};
 use crate::rng::SplitMix64;
-use crate::scene::fixtures::u_channel;
 use crate::scene::shape::box_mesh;
 use crate::scene::{ObjectShape, Obstacle, Scene};
+use crate::testing::u_channel;
+use crate::testing::{object, scene, top_down};
 
 const H: [Real; 3] = [0.02, 0.03, 0.04];
 
