@@ -11,6 +11,7 @@ use crate::constraints::scene::Accepted;
 use crate::grasp::{center_distance, symmetric_angle};
 use crate::math::Real;
 use crate::report::{RejectReason, Rejections};
+use rayon::prelude::*;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RankingConfig {
@@ -61,23 +62,95 @@ pub fn rank(
 /// `failed`), and it is not called once `max_grasps` grasps have passed, so that the check's
 /// cost is paid for about `max_grasps` grasps rather than for all of them, and failing grasps
 /// do not take top-k places.
-pub fn rank_with<T>(
-    mut accepted: Vec<Accepted>,
+pub fn rank_with<T: Send>(
+    accepted: Vec<Accepted>,
     config: &RankingConfig,
     rejections: &mut Rejections,
     failed: RejectReason,
-    mut check: impl FnMut(&Accepted) -> Option<T>,
+    check: impl Fn(&Accepted) -> Option<T> + Sync,
 ) -> Vec<(Accepted, T)> {
-    // Stable sort: equal scores stay in input order.
+    suppress(accepted, config, rejections).select(config.max_grasps, rejections, failed, check)
+}
+
+/// Sorts by score (stable: equal scores stay in input order) and suppresses the duplicates of
+/// better grasps, counted under [`RejectReason::Duplicate`]; [`Suppressed::select`] takes the top k.
+pub fn suppress(
+    mut accepted: Vec<Accepted>,
+    config: &RankingConfig,
+    rejections: &mut Rejections,
+) -> Suppressed {
     accepted.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let survivors = suppress_duplicates(&accepted, config, rejections);
+    Suppressed {
+        accepted,
+        survivors,
+    }
+}
+
+/// Grasps in rank order after the suppression of duplicates.
+#[derive(Debug, Clone)]
+pub struct Suppressed {
+    accepted: Vec<Accepted>,
+    /// Indices into `accepted` of the grasps no better one duplicates, in rank order.
+    survivors: Vec<usize>,
+}
+
+impl Suppressed {
+    /// The first `max_grasps` survivors that pass `check`, in rank order; the failing ones are
+    /// counted under `failed` and those never checked under [`RejectReason::BelowTopK`].
+    ///
+    /// A suppressor need not pass `check`: NMS picks the local best, the check only decides
+    /// whether it is returned. The check runs on the next `max_grasps − kept` survivors at once,
+    /// in parallel: exactly the grasps a one-at-a-time walk in rank order would check, so the
+    /// answer is the same at any thread count.
+    pub fn select<T: Send>(
+        self,
+        max_grasps: usize,
+        rejections: &mut Rejections,
+        failed: RejectReason,
+        check: impl Fn(&Accepted) -> Option<T> + Sync,
+    ) -> Vec<(Accepted, T)> {
+        let Suppressed {
+            accepted,
+            survivors,
+        } = self;
+        let mut kept: Vec<(usize, T)> = Vec::new();
+        let mut next = 0;
+        while kept.len() < max_grasps && next < survivors.len() {
+            let end = (next + max_grasps - kept.len()).min(survivors.len());
+            let batch = &survivors[next..end];
+            next = end;
+            let checked: Vec<Option<T>> = batch.par_iter().map(|&i| check(&accepted[i])).collect();
+            for (&i, result) in batch.iter().zip(checked) {
+                match result {
+                    Some(t) => kept.push((i, t)),
+                    None => rejections.add(failed),
+                }
+            }
+        }
+        rejections.add_n(RejectReason::BelowTopK, survivors.len() - next);
+        let mut slots: Vec<Option<Accepted>> = accepted.into_iter().map(Some).collect();
+        kept.into_iter()
+            .filter_map(|(i, t)| slots[i].take().map(|a| (a, t)))
+            .collect()
+    }
+}
+
+/// Greedy non-maximum suppression over `accepted` in rank order: the indices of the grasps that
+/// no better one duplicates, in rank order (the others counted under
+/// [`RejectReason::Duplicate`]).
+fn suppress_duplicates(
+    accepted: &[Accepted],
+    config: &RankingConfig,
+    rejections: &mut Rejections,
+) -> Vec<usize> {
     let cell = config.min_distance.max(1e-6);
     let key = |a: &Accepted| {
         let t = a.grasp.pose.translation.vector;
         [t.x, t.y, t.z].map(|v| (v / cell).floor() as i64)
     };
     let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    let mut kept: Vec<(usize, T)> = Vec::new();
-    let mut below_top_k = 0;
+    let mut survivors = Vec::new();
     for (i, a) in accepted.iter().enumerate() {
         let k = key(a);
         let duplicate = neighbors(k).any(|c| {
@@ -91,23 +164,10 @@ pub fn rank_with<T>(
             rejections.add(RejectReason::Duplicate);
             continue;
         }
-        // A suppressor need not pass `check`: NMS picks the local best, the check only decides
-        // whether it is returned.
         grid.entry(k).or_default().push(i);
-        if kept.len() >= config.max_grasps {
-            below_top_k += 1;
-            continue;
-        }
-        match check(a) {
-            Some(t) => kept.push((i, t)),
-            None => rejections.add(failed),
-        }
+        survivors.push(i);
     }
-    rejections.add_n(RejectReason::BelowTopK, below_top_k);
-    let mut slots: Vec<Option<Accepted>> = accepted.into_iter().map(Some).collect();
-    kept.into_iter()
-        .filter_map(|(i, t)| slots[i].take().map(|a| (a, t)))
-        .collect()
+    survivors
 }
 
 /// Score difference below which [`prefer_low_energy`] treats two grasps as tied: 0.05 of the
@@ -258,16 +318,16 @@ mod tests {
             max_grasps: 3,
             ..RankingConfig::default()
         };
-        let mut calls = 0;
+        let calls = std::sync::atomic::AtomicUsize::new(0);
         // Odd ranks fail: the best three passing are ranks 0, 2 and 4.
         let out = rank_with(list, &config, &mut rej, RejectReason::Unreachable, |a| {
-            calls += 1;
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             let rank = ((0.9 - a.score) / 0.1).round() as usize;
             rank.is_multiple_of(2).then_some(rank)
         });
         let ranks: Vec<usize> = out.iter().map(|(_, r)| *r).collect();
         assert_eq!(ranks, vec![0, 2, 4]);
-        assert_eq!(calls, 5);
+        assert_eq!(calls.into_inner(), 5);
         assert_eq!(rej.get(RejectReason::Unreachable), 2);
         assert_eq!(rej.get(RejectReason::BelowTopK), 3);
     }

@@ -19,6 +19,7 @@ use crate::gripper::{GripperGeometry, PointClass, box_distance, grow_run};
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
 use crate::report::{RejectReason, Rejections};
 use crate::view::SceneView;
+use rayon::prelude::*;
 
 /// Weights of the stability term; they sum to 1 so that the quality stays in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,12 +136,32 @@ pub fn verdicts(
     config: &SceneConfig,
     candidates: &[Grasp],
 ) -> Vec<Result<Accepted, RejectReason>> {
+    // Chunks of consecutive candidates in parallel, each with its own neighbor cache; the
+    // verdict of a candidate does not depend on the cache, so the result is the same at any
+    // thread count.
+    candidates
+        .par_chunks(VERDICT_CHUNK)
+        .flat_map_iter(|chunk| chunk_verdicts(view, gripper, config, chunk))
+        .collect()
+}
+
+/// Candidates per parallel task of [`verdicts`]: enough that a task amortizes its neighbor
+/// queries over one contact's rotations and depths (5 spins of the network's hands, up to 8 × 4
+/// of the geometric planner's), few enough to balance two to a few tens of threads.
+const VERDICT_CHUNK: usize = 64;
+
+fn chunk_verdicts(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    candidates: &[Grasp],
+) -> Vec<Result<Accepted, RejectReason>> {
     let (center, radius) = gripper.bounding_ball(config.clearance);
     // Consecutive candidates (one contact's rotations and depths) lie close together: one query
     // of a slightly larger ball serves every candidate whose own ball it contains.
     let reach = radius + CACHE_SLACK;
     let mut cache: Option<(Point, Vec<Neighbor>)> = None;
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(candidates.len());
     for grasp in candidates {
         let verdict = clear_of_table_and_obstacles(view, gripper, config, grasp).and_then(|()| {
             let c = grasp.pose * center;

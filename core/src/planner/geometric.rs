@@ -16,6 +16,7 @@ use crate::math::{Point, Pose, Real, Rotation, UnitVector, Vector, na};
 use crate::report::{RejectReason, Rejections};
 use crate::rng::SplitMix64;
 use crate::view::SceneView;
+use rayon::prelude::*;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeometricConfig {
@@ -100,7 +101,6 @@ pub fn generate_with_axes(
     rng: &mut SplitMix64,
     rejections: &mut Rejections,
 ) -> Vec<Grasp> {
-    let points = view.points();
     let depths: Vec<Real> = usable_depths(gripper, config).collect();
     let steps = config.approaches.max(1);
     if depths.is_empty() {
@@ -119,12 +119,63 @@ pub fn generate_with_axes(
     let cos_view = config.max_view_angle.cos();
     let tip = gripper.finger_tip_z;
 
+    // One jitter per pair, drawn in pair order before the hands are built in parallel, so a
+    // seed gives the same candidates in the same order at any thread count.
+    let jittered: Vec<(usize, UnitVector, Real)> = contacts
+        .iter()
+        .map(|&(i, x)| (i, x, config.angle_jitter * (rng.uniform() - 0.5)))
+        .collect();
+    let hands = Hands {
+        view,
+        depths: &depths,
+        steps,
+        half_depth,
+        max_w,
+        fit: &fit,
+        r_axis_sq,
+        radius,
+        cos_view,
+        tip,
+    };
+    let per_contact: Vec<Vec<Result<Grasp, RejectReason>>> = jittered
+        .par_iter()
+        .map(|&(i, x, jitter)| hands.at(i, x, jitter))
+        .collect();
     let mut out = Vec::new();
-    let mut local: Vec<Local> = Vec::new();
-    let mut slab: Vec<(Real, Real)> = Vec::new();
-    let mut xs: Vec<Real> = Vec::new();
-    for &(i, x) in contacts {
-        let jitter = config.angle_jitter * (rng.uniform() - 0.5);
+    for result in per_contact.into_iter().flatten() {
+        match result {
+            Ok(grasp) => out.push(grasp),
+            Err(reason) => rejections.add(reason),
+        }
+    }
+    out
+}
+
+/// What every contact's hands share in [`generate_with_axes`].
+struct Hands<'a> {
+    view: &'a SceneView<'a>,
+    depths: &'a [Real],
+    steps: usize,
+    half_depth: Real,
+    max_w: Real,
+    fit: &'a HandFit,
+    r_axis_sq: Real,
+    radius: Real,
+    cos_view: Real,
+    tip: Real,
+}
+
+impl Hands<'_> {
+    /// The hands about closing axis `x` at sample `i`, every rotation and depth in order: a
+    /// placed grasp, or why the placement failed.
+    fn at(&self, i: usize, x: UnitVector, jitter: Real) -> Vec<Result<Grasp, RejectReason>> {
+        let view = self.view;
+        let points = view.points();
+        let (half_depth, tip, steps) = (self.half_depth, self.tip, self.steps);
+        let mut out = Vec::new();
+        let mut local: Vec<Local> = Vec::new();
+        let mut slab: Vec<(Real, Real)> = Vec::new();
+        let mut xs: Vec<Real> = Vec::new();
         let p = points[i];
         let ray = p - view.viewpoint;
         let ray = if ray.norm() > 1e-9 {
@@ -135,11 +186,13 @@ pub fn generate_with_axes(
         let (u, ray_perp) = perpendicular(&x, &ray);
         let w = x.cross(&u);
 
-        local.clear();
-        for n in view.index().within(&(p - *x * (0.5 * max_w)), radius) {
+        for n in view
+            .index()
+            .within(&(p - *x * (0.5 * self.max_w)), self.radius)
+        {
             let d = points[n.index] - p;
             let (b, c) = (u.dot(&d), w.dot(&d));
-            if b * b + c * c <= r_axis_sq {
+            if b * b + c * c <= self.r_axis_sq {
                 local.push(Local { a: x.dot(&d), b, c });
             }
         }
@@ -152,7 +205,7 @@ pub fn generate_with_axes(
             let (sin, cos) = theta.sin_cos();
             // z·ray = cos θ · |ray ⟂ x| since the ray has no component along x × u.
             let view_cos = cos * ray_perp;
-            if view_cos < cos_view {
+            if view_cos < self.cos_view {
                 continue;
             }
             let z = u * cos + w * sin;
@@ -165,22 +218,19 @@ pub fn generate_with_axes(
                     .map(|l| (l.a, l.b * cos + l.c * sin)),
             );
             let rotation = frame(&x, &z);
-            for &depth in &depths {
-                match fit.fit(&slab, depth, &mut xs) {
-                    Ok((center, width)) => {
-                        let origin = p + *x * center - z * (tip - depth);
-                        out.push(Grasp {
-                            pose: Pose::from_parts(na::Translation3::from(origin.coords), rotation),
-                            width,
-                            score: 0.5 * (1.0 + view_cos),
-                        });
+            for &depth in self.depths {
+                out.push(self.fit.fit(&slab, depth, &mut xs).map(|(center, width)| {
+                    let origin = p + *x * center - z * (tip - depth);
+                    Grasp {
+                        pose: Pose::from_parts(na::Translation3::from(origin.coords), rotation),
+                        width,
+                        score: 0.5 * (1.0 + view_cos),
                     }
-                    Err(reason) => rejections.add(reason),
-                }
+                }));
             }
         }
+        out
     }
-    out
 }
 
 /// GPD's finger placement for one hand orientation and depth, shared by the sampled hands above

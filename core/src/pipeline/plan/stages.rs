@@ -3,8 +3,6 @@
 //! (eq. 2.12), task filter (eq. 2.13), rank with the robot check, respond. Each takes the
 //! [`PlanContext`] the plan carries from stage to stage.
 
-use std::time::Instant;
-
 use super::{Pipeline, PlanSwitches};
 use crate::constraints::scene::{self, Accepted, Contact, SceneConfig};
 use crate::constraints::visibility::{self, VisibilityMap};
@@ -21,13 +19,14 @@ use crate::pipeline::{
 use crate::planner::{
     ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
 };
-use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, rank_with};
+use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, suppress};
 use crate::report::{RejectReason, RejectedLog, Rejections, Timings};
 use crate::rng::SplitMix64;
 use crate::task::{
     FrameSource, PlanTask, TaskGeometry, TaskReport, focus_samples, locate_task, task_axes,
 };
 use crate::view::{ObjectCloud, SceneView};
+use rayon::prelude::*;
 
 /// What a plan carries from stage to stage: its inputs, the one random stream seeded by the
 /// request (each stage draws from it in the order the stages run, so a seed gives one answer),
@@ -191,15 +190,23 @@ impl Pipeline {
         let rejected = &mut ctx.rejected;
         Ok(ctx.timings.measure("candidates", || {
             let decoded = network::decode::decode(&input, &output, &request.gripper, &self.decode);
+            // Contacts in parallel, results in contact order: the same candidates and counts
+            // at any thread count.
+            let placed: Vec<[Result<Grasp, RejectReason>; APPROACH_SPINS.len()]> = decoded
+                .par_iter()
+                .map(|c| {
+                    let around =
+                        ContactNeighborhood::gather(view, &request.gripper, &geometric, c.contact);
+                    APPROACH_SPINS.map(|spin| {
+                        place_hand(&around, &request.gripper, &geometric, &c.spun(spin))
+                    })
+                })
+                .collect();
             let mut out = Vec::with_capacity(decoded.len() * APPROACH_SPINS.len());
-            for c in &decoded {
-                let around =
-                    ContactNeighborhood::gather(view, &request.gripper, &geometric, c.contact);
-                for spin in APPROACH_SPINS {
-                    match place_hand(&around, &request.gripper, &geometric, &c.spun(spin)) {
-                        Ok(g) => out.push(g),
-                        Err(reason) => rejected.add(reason),
-                    }
+            for result in placed.into_iter().flatten() {
+                match result {
+                    Ok(g) => out.push(g),
+                    Err(reason) => rejected.add(reason),
                 }
             }
             out
@@ -346,48 +353,43 @@ pub(super) fn task_filter(
     }
 }
 
-/// Ranking, non-maximum suppression and the top k, with the robot check run lazily in rank
-/// order inside it (see [`rank_with`]): its time is reported under its own stage and taken out
-/// of the ranking's. Energy breaks near-ties when the request prefers low energy.
+/// Ranking and non-maximum suppression, then the top k with the robot check run lazily in rank
+/// order ([`crate::ranking::Suppressed::select`]), each timed as its own stage. Energy breaks near-ties when the
+/// request prefers low energy.
 pub(super) fn rank(ctx: &mut PlanContext<'_>, accepted: Vec<Accepted>) -> Result<Vec<Ranked>> {
     let request = ctx.request;
     let robot_on = ctx.switches.robot;
     let arm = request.robot.model();
-    let mut robot_ms = 0.0;
-    let mut robot_error = None;
-    let ranking_start = Instant::now();
     let config = RankingConfig {
         max_grasps: request.max_grasps,
         ..RankingConfig::default()
     };
-    let mut ranked = rank_with(
-        accepted,
-        &config,
-        &mut ctx.rejected,
-        RejectReason::Unreachable,
-        |a| {
-            if !robot_on {
-                return Some(None);
-            }
-            let start = Instant::now();
-            let plan = plan_grasp(&request.robot, &arm, &a.grasp.pose);
-            robot_ms += start.elapsed().as_secs_f64() * 1e3;
-            match plan {
-                Ok(plan) => plan.map(Some),
-                Err(e) => {
-                    robot_error.get_or_insert(e);
-                    None
+    let rejected = &mut ctx.rejected;
+    let suppressed = ctx
+        .timings
+        .measure("ranking", || suppress(accepted, &config, rejected));
+    // A robot error (not an unreachable grasp: a fault of the request's robot) keeps its
+    // grasp's place so that the first one in rank order is the one reported.
+    let selected = ctx.timings.measure("robot", || {
+        suppressed.select(
+            config.max_grasps,
+            rejected,
+            RejectReason::Unreachable,
+            |a| {
+                if !robot_on {
+                    return Some(Ok(None));
                 }
-            }
-        },
-    );
-    let total_ms = ranking_start.elapsed().as_secs_f64() * 1e3;
-    ctx.timings
-        .record("ranking", (total_ms - robot_ms).max(0.0));
-    ctx.timings.record("robot", robot_ms);
-    if let Some(e) = robot_error {
-        return Err(e);
-    }
+                match plan_grasp(&request.robot, &arm, &a.grasp.pose) {
+                    Ok(plan) => plan.map(|p| Ok(Some(p))),
+                    Err(e) => Some(Err(e)),
+                }
+            },
+        )
+    });
+    let mut ranked = selected
+        .into_iter()
+        .map(|(a, robot)| robot.map(|r| (a, r)))
+        .collect::<Result<Vec<Ranked>>>()?;
     if request.prefer_low_energy {
         prefer_low_energy(
             &mut ranked,
