@@ -27,9 +27,18 @@ pub struct Config {
     /// Largest REST body and gRPC message accepted, in bytes (413 / RESOURCE_EXHAUSTED above it).
     #[arg(long, env = "GRASPD_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
-    /// Plans computed at once (default: the number of CPUs); more get 503 / UNAVAILABLE.
+    /// Plans, evaluations and registrations computed at once (default: the number of CPUs).
     #[arg(long, env = "GRASPD_MAX_CONCURRENT_PLANS", default_value_t = default_concurrency())]
     pub max_concurrent_plans: usize,
+    /// Calls that may wait for a free slot beyond those running (default: twice
+    /// `max_concurrent_plans`, which keeps a full queue's wait at about two plan times); more get
+    /// 503 / UNAVAILABLE with a retry hint at once.
+    #[arg(long, env = "GRASPD_MAX_QUEUED_PLANS")]
+    pub max_queued_plans: Option<usize>,
+    /// Longest a call waits in the queue, in seconds (also cut to the request's own deadline);
+    /// then 503 / UNAVAILABLE with a retry hint.
+    #[arg(long, env = "GRASPD_MAX_QUEUE_WAIT", default_value = "1", value_parser = grasp_api::fields::parse_seconds)]
+    pub max_queue_wait: Duration,
     /// Longest a plan may take, in seconds (504 / DEADLINE_EXCEEDED after it).
     #[arg(long, env = "GRASPD_REQUEST_TIMEOUT", default_value = "30", value_parser = grasp_api::fields::parse_seconds)]
     pub request_timeout: Duration,
@@ -85,6 +94,8 @@ impl Config {
             grpc_addr: SocketAddr::from(([127, 0, 0, 1], 0)),
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_concurrent_plans: default_concurrency(),
+            max_queued_plans: None,
+            max_queue_wait: Duration::from_secs(1),
             request_timeout: Duration::from_secs(30),
             shutdown_delay: Duration::ZERO,
             shutdown_grace: Duration::from_secs(10),
@@ -100,6 +111,14 @@ impl Config {
             // In-process test servers start by the dozen; each builds only what it is asked for.
             warm_models: false,
         }
+    }
+}
+
+impl Config {
+    /// [`Config::max_queued_plans`] with its default applied.
+    pub fn queue_limit(&self) -> usize {
+        self.max_queued_plans
+            .unwrap_or(2 * self.max_concurrent_plans.max(1))
     }
 }
 

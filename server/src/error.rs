@@ -1,10 +1,13 @@
 //! The one error type both transports return, and its two mappings: to an HTTP status with the
 //! JSON body `{"error": {"code", "message"}}`, and to a gRPC status with the same message.
 
+use std::time::Duration;
+
 use axum::Json;
-use axum::http::StatusCode;
+use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use grasp_api::rest::{ErrorBody, ErrorDetail};
+use tonic_types::{ErrorDetails, StatusExt};
 
 /// Closed set of failure classes; each maps to exactly one HTTP and one gRPC status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +29,8 @@ pub struct ServiceError {
     kind: ErrorKind,
     code: &'static str,
     message: String,
+    /// When a refused call may be retried: `Retry-After` (REST), `google.rpc.RetryInfo` (gRPC).
+    retry_after: Option<Duration>,
 }
 
 impl ServiceError {
@@ -34,7 +39,17 @@ impl ServiceError {
             kind,
             code,
             message: message.into(),
+            retry_after: None,
         }
+    }
+
+    pub fn with_retry_after(mut self, after: Duration) -> Self {
+        self.retry_after = Some(after);
+        self
+    }
+
+    pub fn retry_after(&self) -> Option<Duration> {
+        self.retry_after
     }
 
     pub fn kind(&self) -> ErrorKind {
@@ -98,7 +113,15 @@ impl IntoResponse for ServiceError {
                 message: self.message,
             },
         };
-        (status, Json(body)).into_response()
+        let mut response = (status, Json(body)).into_response();
+        if let Some(after) = self.retry_after {
+            // RFC 9110 §10.2.3: delay-seconds, a non-negative integer.
+            let seconds = after.as_secs_f64().ceil() as u64;
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from(seconds));
+        }
+        response
     }
 }
 
@@ -107,7 +130,14 @@ pub const GRPC_ERROR_CODE_KEY: &str = "grasp-error-code";
 
 impl From<ServiceError> for tonic::Status {
     fn from(e: ServiceError) -> Self {
-        let mut status = tonic::Status::new(e.grpc_code(), e.message);
+        let mut status = match e.retry_after {
+            Some(after) => tonic::Status::with_error_details(
+                e.grpc_code(),
+                e.message,
+                ErrorDetails::with_retry_info(Some(after)),
+            ),
+            None => tonic::Status::new(e.grpc_code(), e.message),
+        };
         status.metadata_mut().insert(
             GRPC_ERROR_CODE_KEY,
             tonic::metadata::MetadataValue::from_static(e.code),
@@ -138,6 +168,23 @@ mod tests {
         assert_eq!(
             status.metadata().get(GRPC_ERROR_CODE_KEY).unwrap(),
             "too_many_points"
+        );
+    }
+
+    #[test]
+    fn a_retry_hint_reaches_both_transports() {
+        let e = ServiceError::new(ErrorKind::Overloaded, "overloaded", "busy")
+            .with_retry_after(Duration::from_millis(1500));
+        let response = e.clone().into_response();
+        assert_eq!(response.status(), StatusCode::SERVICE_UNAVAILABLE);
+        assert_eq!(response.headers()[header::RETRY_AFTER], "2");
+        let status = tonic::Status::from(e);
+        assert_eq!(status.code(), tonic::Code::Unavailable);
+        let retry = status.get_details_retry_info().expect("RetryInfo detail");
+        assert_eq!(retry.retry_delay, Some(Duration::from_millis(1500)));
+        assert_eq!(
+            status.metadata().get(GRPC_ERROR_CODE_KEY).unwrap(),
+            "overloaded"
         );
     }
 }

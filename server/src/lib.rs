@@ -2,6 +2,7 @@
 //!
 //! Start the whole server with [`serve`] on listeners you bound (tests use `127.0.0.1:0`).
 
+pub mod admission;
 pub mod config;
 pub mod error;
 pub mod grpc;

@@ -1,20 +1,22 @@
 //! The one service both transports call: runs the CPU-heavy core calls (the planning pipeline,
-//! the evaluator, the registration) on the blocking pool, behind one concurrency limit and a
-//! timeout, counted by the in-flight gauge.
+//! the evaluator, the registration) on the blocking pool, behind one admission queue
+//! ([`Admission`]) and a timeout, counted by the in-flight gauge. The transports hand it their
+//! request undecoded: converting the wire request to the core's (base64, clouds, meshes) runs
+//! under the admission permit on the blocking pool, so a burst of large uploads waits in the
+//! queue instead of decoding at once on the async workers.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
+use crate::admission::Admission;
+use crate::config::Config;
+use crate::error::{ErrorKind, ServiceError};
+use crate::metrics::Metrics;
 use grasp_core::eval::{EvalLimits, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
 use grasp_core::registration::{ModelLibrary, RegisterRequest, RegisterResponse, run_register};
 use grasp_core::scene::ObjectLibrary;
-use tokio::sync::Semaphore;
-
-use crate::config::Config;
-use crate::error::{ErrorKind, ServiceError};
-use crate::metrics::Metrics;
 
 #[derive(Debug, Clone)]
 pub struct GraspService {
@@ -26,8 +28,7 @@ struct Inner {
     pipeline: Arc<Pipeline>,
     objects: Arc<ObjectLibrary>,
     eval_limits: EvalLimits,
-    permits: Arc<Semaphore>,
-    max_concurrent: usize,
+    admission: Admission,
     timeout: Duration,
     metrics: Arc<Metrics>,
     ready: AtomicBool,
@@ -56,8 +57,11 @@ impl GraspService {
                 pipeline: Arc::new(pipeline),
                 objects: Arc::new(objects),
                 eval_limits: EvalLimits::default(),
-                permits: Arc::new(Semaphore::new(max_concurrent)),
-                max_concurrent,
+                admission: Admission::new(
+                    max_concurrent,
+                    config.queue_limit(),
+                    config.max_queue_wait,
+                ),
                 timeout: config.request_timeout,
                 metrics,
                 ready: AtomicBool::new(false),
@@ -83,12 +87,15 @@ impl GraspService {
         self.inner.ready.store(ready, Ordering::Release);
     }
 
-    /// Plans grasps. Fails fast with `Overloaded` when `max_concurrent_plans` plans or
-    /// evaluations are running, and with `Timeout` after `request_timeout`.
-    pub async fn plan(&self, request: PlanRequest) -> Result<PlanResponse, ServiceError> {
+    /// Plans grasps for the request `decode` yields. `Overloaded` when the queue is full or the
+    /// wait for a slot runs out, `Timeout` after `request_timeout`.
+    pub async fn plan(
+        &self,
+        decode: impl FnOnce() -> Result<PlanRequest, ServiceError> + Send + 'static,
+    ) -> Result<PlanResponse, ServiceError> {
         let pipeline = Arc::clone(&self.inner.pipeline);
         let result = self
-            .run_blocking("planning", move || pipeline.plan(&request))
+            .run_blocking("planning", move || Ok(pipeline.plan(&decode()?)?))
             .await;
         match &result {
             Ok(r) => {
@@ -118,13 +125,13 @@ impl GraspService {
     /// Scores grasps (`/evaluate`), under the same limit and timeout as planning.
     pub async fn evaluate(
         &self,
-        request: EvaluateRequest,
+        decode: impl FnOnce() -> Result<EvaluateRequest, ServiceError> + Send + 'static,
     ) -> Result<EvaluateResponse, ServiceError> {
         let objects = Arc::clone(&self.inner.objects);
         let limits = self.inner.eval_limits;
         let result = self
             .run_blocking("evaluation", move || {
-                grasp_core::eval::evaluate(request, &limits, &objects)
+                Ok(grasp_core::eval::evaluate(decode()?, &limits, &objects)?)
             })
             .await;
         match &result {
@@ -144,13 +151,13 @@ impl GraspService {
     /// (both are seconds of CPU at worst).
     pub async fn register(
         &self,
-        request: RegisterRequest,
+        decode: impl FnOnce() -> Result<RegisterRequest, ServiceError> + Send + 'static,
     ) -> Result<RegisterResponse, ServiceError> {
         let models = Arc::clone(&self.inner.models);
         let limits = self.inner.pipeline.limits().decode;
         let result = self
             .run_blocking("registration", move || {
-                run_register(&models, &request, &limits)
+                Ok(run_register(&models, &decode()?, &limits)?)
             })
             .await;
         match &result {
@@ -179,35 +186,29 @@ impl GraspService {
             .map_err(ServiceError::from)
     }
 
-    /// The one admission path of plan, evaluate and register: runs `work` on the blocking pool
-    /// holding one permit, counted by the in-flight gauge. A timed-out call keeps its permit
-    /// until it really finishes, so abandoned work still counts against the limit.
+    /// The one admission path of plan, evaluate and register: waits for a permit
+    /// ([`Admission::admit`], within the request's deadline), then runs `work` on the blocking
+    /// pool holding it, counted by the in-flight gauge. A timed-out call keeps its permit until
+    /// it really finishes, so abandoned work still counts against the limit.
     async fn run_blocking<T: Send + 'static>(
         &self,
         what: &'static str,
-        work: impl FnOnce() -> grasp_core::Result<T> + Send + 'static,
+        work: impl FnOnce() -> Result<T, ServiceError> + Send + 'static,
     ) -> Result<T, ServiceError> {
         let inner = &self.inner;
-        let permit = Arc::clone(&inner.permits)
-            .try_acquire_owned()
-            .map_err(|_| {
-                ServiceError::new(
-                    ErrorKind::Overloaded,
-                    "overloaded",
-                    format!(
-                        "{} plans, evaluations or registrations are already running, the limit \
-                         of this server; retry later",
-                        inner.max_concurrent
-                    ),
-                )
-            })?;
+        let deadline = Instant::now() + inner.timeout;
+        let permit = inner.admission.admit(deadline).await?;
         let in_flight = inner.metrics.plan_started();
+        let service = Arc::clone(inner);
         let task = tokio::task::spawn_blocking(move || {
             let _permit = permit;
             let _in_flight = in_flight;
-            work()
+            let start = Instant::now();
+            let result = work();
+            service.admission.record_service_time(start.elapsed());
+            result
         });
-        match tokio::time::timeout(inner.timeout, task).await {
+        match tokio::time::timeout_at(deadline.into(), task).await {
             Err(_) => Err(ServiceError::new(
                 ErrorKind::Timeout,
                 "timeout",
@@ -221,7 +222,7 @@ impl GraspService {
                 "internal",
                 format!("the {what} task failed: {join}"),
             )),
-            Ok(Ok(result)) => result.map_err(ServiceError::from),
+            Ok(Ok(result)) => result,
         }
     }
 }
@@ -237,7 +238,18 @@ mod tests {
     fn service(max: usize) -> GraspService {
         let mut config = Config::local();
         config.max_concurrent_plans = max;
+        // No queue: a call that finds every slot taken is refused at once.
+        config.max_queued_plans = Some(0);
         GraspService::new(Pipeline::default(), &config, Arc::default())
+    }
+
+    /// Takes a slot as a running call would, until the permit is dropped.
+    async fn hold_slot(s: &GraspService) -> tokio::sync::OwnedSemaphorePermit {
+        s.inner
+            .admission
+            .admit(Instant::now() + Duration::from_secs(10))
+            .await
+            .unwrap()
     }
 
     #[tokio::test]
@@ -245,39 +257,62 @@ mod tests {
         let s = service(2);
         let mut r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
         r.max_grasps = 0;
-        let e = s.plan(r).await.unwrap_err();
+        let e = s.plan(move || Ok(r)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::InvalidArgument);
         assert!(e.message().contains("max_grasps"), "{e}");
         assert_eq!(s.metrics().plans_in_flight(), 0);
     }
 
     #[tokio::test]
-    async fn saturated_service_is_overloaded() {
+    async fn saturated_service_is_overloaded_with_a_retry_hint() {
         let s = service(1);
-        // Hold the only permit, as a running plan would.
-        let held = Arc::clone(&s.inner.permits).try_acquire_owned().unwrap();
+        let held = hold_slot(&s).await;
         let r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
-        let e = s.plan(r.clone()).await.unwrap_err();
+        let again = r.clone();
+        let e = s.plan(move || Ok(again)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Overloaded);
         assert!(e.message().contains('1'), "{e}");
+        assert!(e.retry_after().is_some());
         drop(held);
-        assert_ne!(s.plan(r).await.unwrap_err().kind(), ErrorKind::Overloaded);
+        assert_ne!(
+            s.plan(move || Ok(r)).await.unwrap_err().kind(),
+            ErrorKind::Overloaded
+        );
+    }
+
+    #[tokio::test]
+    async fn requests_are_decoded_only_once_admitted() {
+        let s = service(1);
+        let held = hold_slot(&s).await;
+        let decoded = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&decoded);
+        let e = s
+            .plan(move || {
+                flag.store(true, Ordering::Release);
+                Err(ServiceError::new(ErrorKind::InvalidArgument, "bad", "bad"))
+            })
+            .await
+            .unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Overloaded);
+        assert!(!decoded.load(Ordering::Acquire));
+        drop(held);
     }
 
     #[tokio::test]
     async fn registration_is_admitted_like_planning() {
         let s = service(1);
-        let held = Arc::clone(&s.inner.permits).try_acquire_owned().unwrap();
+        let held = hold_slot(&s).await;
         let r = RegisterRequest::new(
             CloudInput::Points(vec![Point::origin()]),
             ModelSource::Id("door_handle".into()),
         );
-        let e = s.register(r.clone()).await.unwrap_err();
+        let again = r.clone();
+        let e = s.register(move || Ok(again)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Overloaded);
         drop(held);
         // Admitted now: a one-point scene registers nothing, which is an answer, not an error.
         let response = s
-            .register(r)
+            .register(move || Ok(r))
             .await
             .expect("admitted once the permit is free");
         assert_eq!(response.fitness, 0.0);

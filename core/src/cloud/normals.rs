@@ -8,6 +8,7 @@
 use crate::cloud::index::PointIndex;
 use crate::error::{Error, Result};
 use crate::math::{Point, Real, Vector, na};
+use rayon::prelude::*;
 
 /// Largest accepted neighborhood: normals cost O(k) per point, and k comes from configuration.
 pub const MAX_K: usize = 256;
@@ -59,8 +60,9 @@ pub fn estimate_normals_with_index(
             cloud.len()
         )));
     }
+    // Each normal depends on its own neighborhood only: in parallel, in query order.
     Ok(queries
-        .iter()
+        .par_iter()
         .map(|q| {
             let neighbors: Vec<Point> =
                 index.nearest(q, k).iter().map(|n| cloud[n.index]).collect();

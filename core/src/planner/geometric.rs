@@ -318,6 +318,42 @@ impl ContactNeighborhood {
             .collect();
         Self { contact, offsets }
     }
+
+    /// The neighborhood for hands closing along `closing`: the offsets a hand about that axis
+    /// can hold (within the fingers' reach of the axis), sorted by their coordinate along it.
+    /// Every hand turned about the same closing axis shares it, so the sort is paid once per
+    /// axis rather than once per hand.
+    pub fn along(&self, gripper: &GripperGeometry, closing: &UnitVector) -> AxisNeighborhood {
+        // A point the hand can hold lies within half the finger depth of the hand's plane and
+        // within the finger length along the approach ([`HandFit::fit`]'s footprint), so within
+        // this distance of the closing axis whatever the hand's turn about it.
+        let half_depth = 0.5 * gripper.finger_depth;
+        let reach_sq = half_depth * half_depth + gripper.finger_length * gripper.finger_length;
+        let mut points: Vec<(Real, Vector)> = self
+            .offsets
+            .iter()
+            .filter_map(|d| {
+                let a = d.dot(closing);
+                (d.norm_squared() - a * a <= reach_sq).then_some((a, *d))
+            })
+            .collect();
+        // Stable: points with equal coordinates keep the gathered order.
+        points.sort_by(|p, q| p.0.total_cmp(&q.0));
+        AxisNeighborhood {
+            contact: self.contact,
+            closing: *closing,
+            points,
+        }
+    }
+}
+
+/// A [`ContactNeighborhood`] sorted along one closing axis ([`ContactNeighborhood::along`]).
+#[derive(Debug, Clone)]
+pub struct AxisNeighborhood {
+    contact: Point,
+    closing: UnitVector,
+    /// (coordinate along the closing axis, offset from the contact), ascending.
+    points: Vec<(Real, Vector)>,
 }
 
 /// The configured depths a hand can use: finite, positive, within the finger length.
@@ -350,7 +386,7 @@ fn depth_range(gripper: &GripperGeometry, config: &GeometricConfig) -> (Real, Re
 /// intersect the cloud; Contact-GraspNet avoids the same error by anchoring its grasps on the
 /// contact point.
 pub fn place_hand(
-    around: &ContactNeighborhood,
+    around: &AxisNeighborhood,
     gripper: &GripperGeometry,
     config: &GeometricConfig,
     grasp: &Grasp,
@@ -362,6 +398,10 @@ pub fn place_hand(
         rotation * Vector::y(),
         rotation * Vector::z(),
     );
+    debug_assert!(
+        (x - around.closing.into_inner()).norm() < 1e-9,
+        "the neighborhood is sorted along another closing axis"
+    );
     let tip = gripper.finger_tip_z;
     let (d_min, d_max) = depth_range(gripper, config);
     if d_min > d_max {
@@ -371,13 +411,13 @@ pub fn place_hand(
     let held_z = (contact - Point::from(grasp.pose.translation.vector)).dot(&z);
     let depth = (tip - held_z).clamp(d_min, d_max);
     let half_depth = 0.5 * gripper.finger_depth;
-    let mut slab: Vec<(Real, Real)> = around
-        .offsets
+    // Already ascending along x: the neighborhood is sorted along this closing axis.
+    let slab: Vec<(Real, Real)> = around
+        .points
         .iter()
-        .filter(|d| d.dot(&y).abs() <= half_depth)
-        .map(|d| (d.dot(&x), d.dot(&z)))
+        .filter(|(_, d)| d.dot(&y).abs() <= half_depth)
+        .map(|(a, d)| (*a, d.dot(&z)))
         .collect();
-    slab.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (center, width) = fit.fit(&slab, depth, &mut Vec::new())?;
     let origin = contact + x * center - z * (tip - depth);
     Ok(Grasp {
@@ -560,7 +600,8 @@ mod tests {
         let contact = cloud.points()[index.nearest_one(&Point::new(0.025, 0.0, 0.08)).index];
         // 1.5 cm off along x (a finger inside the box) and 1 cm high.
         let missed = top_down_hand(0.015, 0.01);
-        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact);
+        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact)
+            .along(&gripper, &UnitVector::new_normalize(missed.closing()));
         let placed = place_hand(&around, &gripper, &config, &missed).unwrap();
         assert_eq!(placed.pose.rotation, missed.pose.rotation);
         assert_eq!(placed.score, missed.score);
@@ -584,8 +625,10 @@ mod tests {
         let view = SceneView::new(&cloud, &index, &samples, VIEWPOINT).unwrap();
         let contact = cloud.points()[index.nearest_one(&Point::new(0.06, 0.0, 0.08)).index];
         let (gripper, config) = (GripperGeometry::default(), GeometricConfig::default());
-        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact);
-        let got = place_hand(&around, &gripper, &config, &top_down_hand(0.0, 0.0));
+        let hand = top_down_hand(0.0, 0.0);
+        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact)
+            .along(&gripper, &UnitVector::new_normalize(hand.closing()));
+        let got = place_hand(&around, &gripper, &config, &hand);
         assert_eq!(got, Err(RejectReason::TooWide));
     }
 }

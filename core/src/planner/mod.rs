@@ -3,7 +3,8 @@
 pub mod geometric;
 
 pub use geometric::{
-    ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
+    AxisNeighborhood, ContactNeighborhood, GeometricConfig, generate_candidates,
+    generate_with_axes, place_hand,
 };
 
 pub use crate::view::SceneView;

@@ -20,35 +20,73 @@ pub struct EnergyReport {
 
 /// Eq. 3.2 over given torques and joint velocities sampled every `dt` seconds.
 pub fn energy_report(torques: &[Joints], velocities: &[Joints], dt: Real) -> EnergyReport {
-    let mut energy = 0.0;
-    let mut peak = [0.0 as Real; 6];
+    let mut sum = EnergySum::new(dt);
     for (tau, omega) in torques.iter().zip(velocities) {
-        for i in 0..6 {
-            energy += (tau[i] * omega[i]).abs() * dt;
-            peak[i] = peak[i].max(tau[i].abs());
+        sum.add(tau, omega);
+    }
+    sum.report()
+}
+
+/// The running sums of eq. 3.2, one sample at a time.
+struct EnergySum {
+    dt: Real,
+    energy: Real,
+    peak: [Real; 6],
+    samples: usize,
+}
+
+impl EnergySum {
+    fn new(dt: Real) -> Self {
+        Self {
+            dt,
+            energy: 0.0,
+            peak: [0.0; 6],
+            samples: 0,
         }
     }
-    let samples = torques.len().min(velocities.len());
-    EnergyReport {
-        energy_j: energy,
-        duration_s: samples.saturating_sub(1) as Real * dt,
-        peak_torque_nm: peak,
+
+    fn add(&mut self, tau: &Joints, omega: &Joints) {
+        for i in 0..6 {
+            self.energy += (tau[i] * omega[i]).abs() * self.dt;
+            self.peak[i] = self.peak[i].max(tau[i].abs());
+        }
+        self.samples += 1;
+    }
+
+    fn report(&self) -> EnergyReport {
+        EnergyReport {
+            energy_j: self.energy,
+            duration_s: self.samples.saturating_sub(1) as Real * self.dt,
+            peak_torque_nm: self.peak,
+        }
     }
 }
 
-/// Runs the inverse dynamics (with the model's payload) along `trajectory` and applies eq. 3.2.
+/// Runs the inverse dynamics (with the model's payload) along `trajectory` and applies eq. 3.2,
+/// at every sample. A sample whose state (q, q̇, q̈) repeats the previous one exactly (the arm
+/// at rest while the gripper closes) has the same torques, so they are reused rather than
+/// recomputed: the sums are the same, term for term.
 pub fn pick_energy(model: &RobotModel, trajectory: &JointTrajectory) -> EnergyReport {
     let dynamics = InverseDynamics::new(model);
-    let torques: Vec<Joints> = (0..trajectory.len())
-        .map(|k| {
-            dynamics.torques(
-                &trajectory.positions[k],
-                &trajectory.velocities[k],
-                &trajectory.accelerations[k],
-            )
-        })
-        .collect();
-    energy_report(&torques, &trajectory.velocities, trajectory.dt)
+    let mut sum = EnergySum::new(trajectory.dt);
+    let mut previous: Option<(usize, Joints)> = None;
+    let state = |k: usize| {
+        (
+            &trajectory.positions[k],
+            &trajectory.velocities[k],
+            &trajectory.accelerations[k],
+        )
+    };
+    for k in 0..trajectory.len() {
+        let (q, qd, qdd) = state(k);
+        let tau = match previous {
+            Some((j, tau)) if state(j) == (q, qd, qdd) => tau,
+            _ => dynamics.torques(q, qd, qdd),
+        };
+        sum.add(&tau, qd);
+        previous = Some((k, tau));
+    }
+    sum.report()
 }
 
 #[cfg(test)]

@@ -40,8 +40,9 @@ impl GraspPlanner for Planner {
     ) -> Result<Response<pb::PlanResponse>, Status> {
         let service = self.service.clone();
         observed(&self.service, PLAN_ROUTE, request, |r| async move {
-            let request = core::PlanRequest::try_from(r).map_err(ServiceError::from)?;
-            let response = service.plan(request).await?;
+            let response = service
+                .plan(move || Ok(core::PlanRequest::try_from(r)?))
+                .await?;
             Ok(pb::PlanResponse::from(&response))
         })
         .await
@@ -53,9 +54,9 @@ impl GraspPlanner for Planner {
     ) -> Result<Response<pb::EvaluateResponse>, Status> {
         let service = self.service.clone();
         observed(&self.service, EVALUATE_ROUTE, request, |r| async move {
-            let request =
-                grasp_core::eval::EvaluateRequest::try_from(r).map_err(ServiceError::from)?;
-            let response = service.evaluate(request).await?;
+            let response = service
+                .evaluate(move || Ok(grasp_core::eval::EvaluateRequest::try_from(r)?))
+                .await?;
             Ok(pb::EvaluateResponse::from(&response))
         })
         .await
@@ -67,8 +68,9 @@ impl GraspPlanner for Planner {
     ) -> Result<Response<pb::RegisterResponse>, Status> {
         let service = self.service.clone();
         observed(&self.service, REGISTER_ROUTE, request, |r| async move {
-            let request = RegisterRequest::try_from(r).map_err(ServiceError::from)?;
-            let response = service.register(request).await?;
+            let response = service
+                .register(move || Ok(RegisterRequest::try_from(r)?))
+                .await?;
             Ok(pb::RegisterResponse::from(&response))
         })
         .await

@@ -1,4 +1,4 @@
-//! `AppJson`: a JSON body extractor whose failures answer the service's error body
+//! `DeferredJson`: a JSON body extractor whose failures answer the service's error body
 //! `{"error": {"code", "message"}}` (axum's "customize extractor error" example): malformed JSON,
 //! a wrong field, a missing content type and an oversized body alike.
 //!
@@ -25,25 +25,35 @@ pub const DRAIN_FACTOR: usize = 4;
 /// ... and for at most this long.
 pub const DRAIN_TIMEOUT: Duration = Duration::from_secs(5);
 
-#[derive(Debug, Clone, Copy, Default)]
-pub struct AppJson<T>(pub T);
+/// A JSON body read (content type checked, size limited) but not parsed yet: [`Self::parse`]
+/// runs where the caller chooses, under the admission permit on the blocking pool for the
+/// CPU-heavy endpoints, answering the service's error body.
+#[derive(Debug, Clone)]
+pub struct DeferredJson<T> {
+    bytes: Bytes,
+    target: std::marker::PhantomData<fn() -> T>,
+}
 
-impl<T: DeserializeOwned> FromRequest<AppState> for AppJson<T> {
+impl<T: DeserializeOwned> DeferredJson<T> {
+    pub fn parse(&self) -> Result<T, ServiceError> {
+        axum::Json::<T>::from_bytes(&self.bytes)
+            .map(|axum::Json(value)| value)
+            .map_err(json_error)
+    }
+}
+
+impl<T: DeserializeOwned> FromRequest<AppState> for DeferredJson<T> {
     type Rejection = ServiceError;
 
     async fn from_request(req: Request, state: &AppState) -> Result<Self, Self::Rejection> {
         let (parts, body) = req.into_parts();
         if !is_json(&parts.headers) {
-            return Err(invalid(
-                "missing_content_type",
-                "expected the request header `Content-Type: application/json`".into(),
-            ));
+            return Err(missing_content_type());
         }
-        let bytes = read_limited(body, state.max_body_bytes).await?;
-        match axum::Json::<T>::from_bytes(&bytes) {
-            Ok(axum::Json(value)) => Ok(AppJson(value)),
-            Err(rejection) => Err(json_error(rejection)),
-        }
+        Ok(Self {
+            bytes: read_limited(body, state.max_body_bytes).await?,
+            target: std::marker::PhantomData,
+        })
     }
 }
 
@@ -57,6 +67,13 @@ fn is_json(headers: &HeaderMap) -> bool {
             mime.eq_ignore_ascii_case("application/json")
                 || (mime.starts_with("application/") && mime.ends_with("+json"))
         })
+}
+
+fn missing_content_type() -> ServiceError {
+    invalid(
+        "missing_content_type",
+        "expected the request header `Content-Type: application/json`".into(),
+    )
 }
 
 fn invalid(code: &'static str, message: String) -> ServiceError {

@@ -9,7 +9,7 @@ use grasp_api::rest::{self as dto, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline as core;
 
 use super::AppState;
-use super::extract::AppJson;
+use super::extract::DeferredJson;
 use crate::error::{ErrorKind, ServiceError};
 
 /// Plans ranked grasps for a cloud.
@@ -28,10 +28,12 @@ use crate::error::{ErrorKind, ServiceError};
 )]
 pub async fn plan(
     State(state): State<AppState>,
-    AppJson(body): AppJson<dto::PlanRequest>,
+    body: DeferredJson<dto::PlanRequest>,
 ) -> Result<Json<dto::PlanResponse>, ServiceError> {
-    let request = core::PlanRequest::try_from(body)?;
-    let response = state.service.plan(request).await?;
+    let response = state
+        .service
+        .plan(move || Ok(core::PlanRequest::try_from(body.parse()?)?))
+        .await?;
     rest_response(pb::PlanResponse::from(&response))
 }
 
@@ -52,10 +54,12 @@ pub async fn plan(
 )]
 pub async fn evaluate(
     State(state): State<AppState>,
-    AppJson(body): AppJson<EvaluateRequest>,
+    body: DeferredJson<EvaluateRequest>,
 ) -> Result<Json<EvaluateResponse>, ServiceError> {
-    let request = grasp_core::eval::EvaluateRequest::try_from(body)?;
-    let response = state.service.evaluate(request).await?;
+    let response = state
+        .service
+        .evaluate(move || Ok(grasp_core::eval::EvaluateRequest::try_from(body.parse()?)?))
+        .await?;
     rest_response(pb::EvaluateResponse::from(&response))
 }
 

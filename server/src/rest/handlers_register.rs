@@ -7,7 +7,7 @@ use grasp_api::rest::{self as dto, RegisterRequest, RegisterResponse};
 use grasp_core::registration as core;
 
 use super::AppState;
-use super::extract::AppJson;
+use super::extract::DeferredJson;
 use super::handlers::rest_response;
 use crate::error::ServiceError;
 
@@ -27,9 +27,11 @@ use crate::error::ServiceError;
 )]
 pub async fn register(
     State(state): State<AppState>,
-    AppJson(body): AppJson<RegisterRequest>,
+    body: DeferredJson<RegisterRequest>,
 ) -> Result<Json<RegisterResponse>, ServiceError> {
-    let request = core::RegisterRequest::try_from(body)?;
-    let response = state.service.register(request).await?;
+    let response = state
+        .service
+        .register(move || Ok(core::RegisterRequest::try_from(body.parse()?)?))
+        .await?;
     rest_response(pb::RegisterResponse::from(&response))
 }

@@ -9,7 +9,7 @@ use crate::constraints::visibility::{self, VisibilityMap};
 use crate::error::Result;
 use crate::geometry::Plane;
 use crate::grasp::Grasp;
-use crate::math::UnitVector;
+use crate::math::{UnitVector, Vector};
 use crate::network::decode::APPROACH_SPINS;
 use crate::network::{self, NetworkInput, NetworkModel};
 use crate::pipeline::preprocess::{PreprocessInput, Preprocessed, preprocess};
@@ -195,8 +195,12 @@ impl Pipeline {
             let placed: Vec<[Result<Grasp, RejectReason>; APPROACH_SPINS.len()]> = decoded
                 .par_iter()
                 .map(|c| {
+                    // Every spin turns the hand about its closing axis: one sorted neighborhood
+                    // serves them all.
+                    let closing = UnitVector::new_normalize(c.grasp.pose.rotation * Vector::x());
                     let around =
-                        ContactNeighborhood::gather(view, &request.gripper, &geometric, c.contact);
+                        ContactNeighborhood::gather(view, &request.gripper, &geometric, c.contact)
+                            .along(&request.gripper, &closing);
                     APPROACH_SPINS.map(|spin| {
                         place_hand(&around, &request.gripper, &geometric, &c.spun(spin))
                     })
