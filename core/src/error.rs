@@ -13,6 +13,8 @@ pub enum ErrorKind {
     NotFound,
     /// The input exceeds a documented size limit (HTTP 413 / RESOURCE_EXHAUSTED).
     PayloadTooLarge,
+    /// The work ran past its deadline and stopped (HTTP 504 / DEADLINE_EXCEEDED).
+    DeadlineExceeded,
     /// A genuine internal fault (HTTP 500 / INTERNAL).
     Internal,
 }
@@ -63,6 +65,12 @@ pub enum Error {
     /// The network model file is missing, corrupt, or does not follow the network contract.
     #[error("network model: {reason}")]
     Model { reason: String },
+    #[error("{what} ran past its deadline of {budget_ms:.0} ms and stopped after {stage}")]
+    DeadlineExceeded {
+        what: &'static str,
+        stage: &'static str,
+        budget_ms: f64,
+    },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -81,6 +89,7 @@ impl Error {
             }
             Error::Unsupported { .. } => ErrorKind::Unprocessable,
             Error::NotFound { .. } => ErrorKind::NotFound,
+            Error::DeadlineExceeded { .. } => ErrorKind::DeadlineExceeded,
             Error::Model { .. } | Error::Internal(_) => ErrorKind::Internal,
         }
     }
@@ -99,6 +108,7 @@ impl Error {
             Error::Unsupported { .. } => "unsupported",
             Error::NotFound { .. } => "not_found",
             Error::Model { .. } => "model",
+            Error::DeadlineExceeded { .. } => "deadline_exceeded",
             Error::Internal(_) => "internal",
         }
     }

@@ -123,6 +123,32 @@ fn planning_is_deterministic_for_a_seed() {
     }
 }
 
+/// A plan whose deadline has passed stops at the first stage boundary and says where, instead of
+/// running on to the end; one with time left answers as without a deadline.
+#[test]
+fn a_plan_past_its_deadline_stops_with_deadline_exceeded() {
+    let (_, ply) = example();
+    let pipeline = Pipeline::new(Limits::default());
+    let mut request = PlanRequest::new(CloudInput::Ply(ply));
+    request.deadline = Some(std::time::Instant::now());
+    let err = pipeline.plan(&request).unwrap_err();
+    assert_eq!(err.kind(), grasp_core::ErrorKind::DeadlineExceeded);
+    assert_eq!(err.code(), "deadline_exceeded");
+    assert!(err.to_string().contains("preprocessing"), "{err}");
+    let unhurried = PlanRequest {
+        deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(600)),
+        ..request.clone()
+    };
+    let without = PlanRequest {
+        deadline: None,
+        ..request
+    };
+    assert_eq!(
+        pipeline.plan(&unhurried).unwrap().grasps,
+        pipeline.plan(&without).unwrap().grasps
+    );
+}
+
 /// DESIGN.md §3: every returned grasp is reachable by the UR5 from its standby pose; its joints put
 /// the TCP exactly on the grasp in the base frame and its pick costs energy.
 #[test]

@@ -98,6 +98,7 @@ impl From<grasp_core::Error> for ServiceError {
             Core::Unprocessable => ErrorKind::Unprocessable,
             Core::NotFound => ErrorKind::NotFound,
             Core::PayloadTooLarge => ErrorKind::PayloadTooLarge,
+            Core::DeadlineExceeded => ErrorKind::Timeout,
             Core::Internal => ErrorKind::Internal,
         };
         Self::new(kind, e.code(), e.to_string())

@@ -95,7 +95,11 @@ impl GraspService {
     ) -> Result<PlanResponse, ServiceError> {
         let pipeline = Arc::clone(&self.inner.pipeline);
         let result = self
-            .run_blocking("planning", move || Ok(pipeline.plan(&decode()?)?))
+            .run_blocking("planning", move |deadline| {
+                let mut request = decode()?;
+                request.deadline = Some(deadline);
+                Ok(pipeline.plan(&request)?)
+            })
             .await;
         match &result {
             Ok(r) => {
@@ -130,7 +134,7 @@ impl GraspService {
         let objects = Arc::clone(&self.inner.objects);
         let limits = self.inner.eval_limits;
         let result = self
-            .run_blocking("evaluation", move || {
+            .run_blocking("evaluation", move |_| {
                 Ok(grasp_core::eval::evaluate(decode()?, &limits, &objects)?)
             })
             .await;
@@ -156,7 +160,7 @@ impl GraspService {
         let models = Arc::clone(&self.inner.models);
         let limits = self.inner.pipeline.limits().decode;
         let result = self
-            .run_blocking("registration", move || {
+            .run_blocking("registration", move |_| {
                 Ok(run_register(&models, &decode()?, &limits)?)
             })
             .await;
@@ -188,12 +192,13 @@ impl GraspService {
 
     /// The one admission path of plan, evaluate and register: waits for a permit
     /// ([`Admission::admit`], within the request's deadline), then runs `work` on the blocking
-    /// pool holding it, counted by the in-flight gauge. A timed-out call keeps its permit until
-    /// it really finishes, so abandoned work still counts against the limit.
+    /// pool holding it, counted by the in-flight gauge. `work` gets the call's deadline: a plan
+    /// checks it between its stages and stops past it, freeing its permit. A timed-out call keeps
+    /// its permit until it really finishes, so abandoned work still counts against the limit.
     async fn run_blocking<T: Send + 'static>(
         &self,
         what: &'static str,
-        work: impl FnOnce() -> Result<T, ServiceError> + Send + 'static,
+        work: impl FnOnce(Instant) -> Result<T, ServiceError> + Send + 'static,
     ) -> Result<T, ServiceError> {
         let inner = &self.inner;
         let deadline = Instant::now() + inner.timeout;
@@ -204,7 +209,7 @@ impl GraspService {
             let _permit = permit;
             let _in_flight = in_flight;
             let start = Instant::now();
-            let result = work();
+            let result = work(deadline);
             service.admission.record_service_time(start.elapsed());
             result
         });

@@ -3,7 +3,9 @@
 //!
 //! `cargo run -p grasp-sim --example make_example_scene --release -- --out examples/`
 //! regenerates both files bit for bit; `--check` compares instead of writing and exits with 1 on
-//! any difference.
+//! any difference. `--full-frame FILE.ply` also writes the whole render, every valid pixel of
+//! the 640×480 view back-projected (~250 000 points, not committed), the full-frame cloud of the
+//! load benchmark (`scripts/bench-load.sh`).
 //!
 //! Recipe: generator seed [`SEED`] with five objects, none too wide for the gripper; render at
 //! 640×480 with normal-light noise (seed [`NOISE_SEED`]); back-project; keep the points above the
@@ -36,6 +38,7 @@ const MIN_OBJECT_POINTS: usize = 300;
 fn main() -> ExitCode {
     let mut out = PathBuf::from("examples");
     let mut check = false;
+    let mut full_frame: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
@@ -44,17 +47,26 @@ fn main() -> ExitCode {
                 None => return fail("--out needs a directory"),
             },
             "--check" => check = true,
+            "--full-frame" => match args.next() {
+                Some(file) => full_frame = Some(PathBuf::from(file)),
+                None => return fail("--full-frame needs a file"),
+            },
             other => {
                 return fail(&format!(
-                    "unknown argument `{other}` (use --out DIR, --check)"
+                    "unknown argument `{other}` (use --out DIR, --check, --full-frame FILE)"
                 ));
             }
         }
     }
-    let (ply_bytes, json) = match build() {
+    let (ply_bytes, json, full) = match build() {
         Ok(files) => files,
         Err(message) => return fail(&message),
     };
+    if let Some(path) = &full_frame
+        && let Err(e) = std::fs::write(path, &full)
+    {
+        return fail(&format!("writing {}: {e}", path.display()));
+    }
     let files = [("scene.ply", ply_bytes), ("scene.json", json.into_bytes())];
     for (name, bytes) in &files {
         if let Err(message) = generated::write_or_check(&out.join(name), bytes, check) {
@@ -69,8 +81,8 @@ fn fail(message: &str) -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// The two files' contents.
-fn build() -> Result<(Vec<u8>, String), String> {
+/// The two files' contents, and the whole render as a PLY.
+fn build() -> Result<(Vec<u8>, String, Vec<u8>), String> {
     let config = GeneratorConfig {
         objects: (OBJECTS, OBJECTS),
         wide_fraction: 0.0,
@@ -147,7 +159,11 @@ fn build() -> Result<(Vec<u8>, String), String> {
         ),
     };
     let json = scene.in_camera_frame().to_json(Some(&record));
-    Ok((ply::encode_binary_le(&points, None), json))
+    Ok((
+        ply::encode_binary_le(&points, None),
+        json,
+        ply::encode_binary_le(&cloud.points, None),
+    ))
 }
 
 /// At most `max` of `indices`, chosen uniformly by a seeded partial Fisher–Yates shuffle, in

@@ -33,6 +33,8 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
             robot,
             prefer_low_energy,
             return_rejected,
+            // The server's, not the caller's: a deadline travels as the call's timeout.
+            deadline: _,
         } = value;
         let TaskParams {
             model_id,

@@ -149,6 +149,7 @@ impl Pipeline {
             objects,
             stats,
         } = self.preprocess_stage(&mut ctx)?;
+        ctx.check_deadline("preprocessing")?;
         let model = self.model_info(network, fallback);
         let mut response = stages::empty_response(stats, table, model);
         let Some(objects) = objects else {
@@ -160,6 +161,7 @@ impl Pipeline {
             None => None,
             Some(task) => {
                 let (report, geometry) = self.locate_stage(&mut ctx, task, &objects, table)?;
+                ctx.check_deadline("task location")?;
                 response.task = Some(report);
                 if geometry.is_none() && switches.task_constraints {
                     // No trusted task frame: no grasp can be shown to serve the task.
@@ -185,10 +187,13 @@ impl Pipeline {
             Some(net) => self.network_candidates(&mut ctx, net, &view, &objects, &focused)?,
             None => self.geometric_candidates(&mut ctx, &view, geometry, &focused),
         };
+        ctx.check_deadline("candidates")?;
         let generated = candidates.len() + ctx.rejected.total();
         let accepted = stages::scene_filter(&mut ctx, &view, &candidates);
+        ctx.check_deadline("scene filter")?;
         let accepted = stages::task_filter(&mut ctx, geometry, accepted);
         let ranked = stages::rank(&mut ctx, accepted)?;
+        ctx.check_deadline("ranking")?;
         Ok(ctx.respond(response, ranked, geometry, generated))
     }
 

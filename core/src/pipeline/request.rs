@@ -54,6 +54,10 @@ pub struct PlanRequest {
     /// Return the rejected candidates (pose, width, reason), at most
     /// [`crate::pipeline::MAX_REJECTED_PER_REASON`] per reason; default off.
     pub return_rejected: bool,
+    /// When the plan must have finished: checked between the stages, so that a plan past it
+    /// stops within one stage and frees its slot ([`crate::Error::DeadlineExceeded`]). Not a
+    /// wire field: the server sets it from its request timeout. `None`: no deadline.
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl PlanRequest {
@@ -76,6 +80,7 @@ impl PlanRequest {
             robot: RobotRequest::default(),
             prefer_low_energy: false,
             return_rejected: false,
+            deadline: None,
         }
     }
 

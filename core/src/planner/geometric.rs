@@ -197,8 +197,9 @@ impl Hands<'_> {
             }
         }
 
-        // Sorted along x once: the slabs and footprints below keep this order.
-        local.sort_by(|l, m| l.a.total_cmp(&m.a));
+        // Sorted along x once: the slabs and footprints below keep this order. Unstable is
+        // enough: the fit reads only the coordinates in ascending order.
+        local.sort_unstable_by(|l, m| l.a.total_cmp(&m.a));
 
         for k in 0..steps {
             let theta = std::f64::consts::TAU * (k as Real + jitter) / steps as Real;
@@ -286,20 +287,25 @@ impl HandFit {
     }
 }
 
-/// The cloud around one contact, gathered once for every hand [`place_hand`] tries there: the
-/// offsets of the points within reach of any opening, depth and orientation of the hand.
+/// The cloud around one contact for hands closing along one axis, gathered once for every hand
+/// [`place_hand`] tries there (the hands turned about that axis): the offsets of the points such
+/// a hand can hold, sorted by their coordinate along the axis, so that the sort is paid once per
+/// contact rather than once per hand.
 #[derive(Debug, Clone)]
-pub struct ContactNeighborhood {
+pub struct AxisNeighborhood {
     contact: Point,
-    offsets: Vec<Vector>,
+    closing: UnitVector,
+    /// (coordinate along the closing axis, offset from the contact), ascending.
+    points: Vec<(Real, Vector)>,
 }
 
-impl ContactNeighborhood {
+impl AxisNeighborhood {
     pub fn gather(
         view: &SceneView,
         gripper: &GripperGeometry,
         config: &GeometricConfig,
         contact: Point,
+        closing: UnitVector,
     ) -> Self {
         let (d_min, d_max) = depth_range(gripper, config);
         let zone = HandFit::new(gripper, config).zone;
@@ -309,51 +315,30 @@ impl ContactNeighborhood {
         let reach = (gripper.finger_length - d_min).max(d_max).max(0.0);
         let half_depth = 0.5 * gripper.finger_depth;
         let radius = (along * along + reach * reach + half_depth * half_depth).sqrt();
+        // A point a hand can hold lies within half the finger depth of the hand's plane and
+        // within the finger length along the approach ([`HandFit::fit`]'s footprint), so within
+        // this distance of the closing axis whatever the hand's turn about it.
+        let axis_reach_sq = half_depth * half_depth + gripper.finger_length * gripper.finger_length;
         let points = view.points();
-        let offsets = view
+        let mut held: Vec<(Real, Vector)> = view
             .index()
             .within(&contact, radius)
             .into_iter()
-            .map(|n| points[n.index] - contact)
-            .collect();
-        Self { contact, offsets }
-    }
-
-    /// The neighborhood for hands closing along `closing`: the offsets a hand about that axis
-    /// can hold (within the fingers' reach of the axis), sorted by their coordinate along it.
-    /// Every hand turned about the same closing axis shares it, so the sort is paid once per
-    /// axis rather than once per hand.
-    pub fn along(&self, gripper: &GripperGeometry, closing: &UnitVector) -> AxisNeighborhood {
-        // A point the hand can hold lies within half the finger depth of the hand's plane and
-        // within the finger length along the approach ([`HandFit::fit`]'s footprint), so within
-        // this distance of the closing axis whatever the hand's turn about it.
-        let half_depth = 0.5 * gripper.finger_depth;
-        let reach_sq = half_depth * half_depth + gripper.finger_length * gripper.finger_length;
-        let mut points: Vec<(Real, Vector)> = self
-            .offsets
-            .iter()
-            .filter_map(|d| {
-                let a = d.dot(closing);
-                (d.norm_squared() - a * a <= reach_sq).then_some((a, *d))
+            .filter_map(|n| {
+                let d = points[n.index] - contact;
+                let a = d.dot(&closing);
+                (d.norm_squared() - a * a <= axis_reach_sq).then_some((a, d))
             })
             .collect();
-        // Stable: points with equal coordinates keep the gathered order.
-        points.sort_by(|p, q| p.0.total_cmp(&q.0));
-        AxisNeighborhood {
-            contact: self.contact,
-            closing: *closing,
-            points,
+        // Unstable is enough: the hands read only the coordinates in ascending order, which
+        // are the same whichever order equal ones take.
+        held.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+        Self {
+            contact,
+            closing,
+            points: held,
         }
     }
-}
-
-/// A [`ContactNeighborhood`] sorted along one closing axis ([`ContactNeighborhood::along`]).
-#[derive(Debug, Clone)]
-pub struct AxisNeighborhood {
-    contact: Point,
-    closing: UnitVector,
-    /// (coordinate along the closing axis, offset from the contact), ascending.
-    points: Vec<(Real, Vector)>,
 }
 
 /// The configured depths a hand can use: finite, positive, within the finger length.
@@ -600,8 +585,8 @@ mod tests {
         let contact = cloud.points()[index.nearest_one(&Point::new(0.025, 0.0, 0.08)).index];
         // 1.5 cm off along x (a finger inside the box) and 1 cm high.
         let missed = top_down_hand(0.015, 0.01);
-        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact)
-            .along(&gripper, &UnitVector::new_normalize(missed.closing()));
+        let closing = UnitVector::new_normalize(missed.closing());
+        let around = AxisNeighborhood::gather(&view, &gripper, &config, contact, closing);
         let placed = place_hand(&around, &gripper, &config, &missed).unwrap();
         assert_eq!(placed.pose.rotation, missed.pose.rotation);
         assert_eq!(placed.score, missed.score);
@@ -626,8 +611,8 @@ mod tests {
         let contact = cloud.points()[index.nearest_one(&Point::new(0.06, 0.0, 0.08)).index];
         let (gripper, config) = (GripperGeometry::default(), GeometricConfig::default());
         let hand = top_down_hand(0.0, 0.0);
-        let around = ContactNeighborhood::gather(&view, &gripper, &config, contact)
-            .along(&gripper, &UnitVector::new_normalize(hand.closing()));
+        let closing = UnitVector::new_normalize(hand.closing());
+        let around = AxisNeighborhood::gather(&view, &gripper, &config, contact, closing);
         let got = place_hand(&around, &gripper, &config, &hand);
         assert_eq!(got, Err(RejectReason::TooWide));
     }

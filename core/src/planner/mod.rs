@@ -3,8 +3,7 @@
 pub mod geometric;
 
 pub use geometric::{
-    AxisNeighborhood, ContactNeighborhood, GeometricConfig, generate_candidates,
-    generate_with_axes, place_hand,
+    AxisNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
 };
 
 pub use crate::view::SceneView;

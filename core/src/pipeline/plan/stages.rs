@@ -17,7 +17,7 @@ use crate::pipeline::{
     CloudStats, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, RobotPlan, plan_grasp,
 };
 use crate::planner::{
-    ContactNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
+    AxisNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
 };
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, suppress};
 use crate::report::{RejectReason, RejectedLog, Rejections, Timings};
@@ -38,12 +38,31 @@ pub(super) struct PlanContext<'a> {
     pub timings: Timings,
     pub rejected: Rejections,
     pub log: RejectedLog,
+    /// When the plan started, for the deadline's message.
+    started: std::time::Instant,
 }
 
 /// A ranked grasp with its robot plan (`None` where the robot check is off).
 type Ranked = (Accepted, Option<RobotPlan>);
 
 impl<'a> PlanContext<'a> {
+    /// `Err` once the request's deadline has passed: the stage just finished was `stage`.
+    pub fn check_deadline(&self, stage: &'static str) -> Result<()> {
+        match self.request.deadline {
+            Some(deadline) if std::time::Instant::now() >= deadline => {
+                Err(crate::Error::DeadlineExceeded {
+                    what: "planning",
+                    stage,
+                    budget_ms: deadline
+                        .saturating_duration_since(self.started)
+                        .as_secs_f64()
+                        * 1e3,
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
     pub fn new(request: &'a PlanRequest, switches: &'a PlanSwitches) -> Self {
         Self {
             request,
@@ -52,6 +71,7 @@ impl<'a> PlanContext<'a> {
             timings: Timings::default(),
             rejected: Rejections::default(),
             log: RejectedLog::new(request.return_rejected),
+            started: std::time::Instant::now(),
         }
     }
 
@@ -198,9 +218,13 @@ impl Pipeline {
                     // Every spin turns the hand about its closing axis: one sorted neighborhood
                     // serves them all.
                     let closing = UnitVector::new_normalize(c.grasp.pose.rotation * Vector::x());
-                    let around =
-                        ContactNeighborhood::gather(view, &request.gripper, &geometric, c.contact)
-                            .along(&request.gripper, &closing);
+                    let around = AxisNeighborhood::gather(
+                        view,
+                        &request.gripper,
+                        &geometric,
+                        c.contact,
+                        closing,
+                    );
                     APPROACH_SPINS.map(|spin| {
                         place_hand(&around, &request.gripper, &geometric, &c.spun(spin))
                     })
