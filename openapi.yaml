@@ -46,7 +46,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '503':
-          description: Too many plans or evaluations in flight
+          description: 'Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds until a retry is likely to be admitted
           content:
             application/json:
               schema:
@@ -134,7 +141,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '503':
-          description: Too many plans in flight
+          description: 'Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds until a retry is likely to be admitted
           content:
             application/json:
               schema:
@@ -202,7 +216,14 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '503':
-          description: Too many requests in flight
+          description: 'Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds until a retry is likely to be admitted
           content:
             application/json:
               schema:

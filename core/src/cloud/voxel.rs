@@ -9,6 +9,7 @@
 use crate::cloud::PointCloud;
 use crate::error::{Error, Result};
 use crate::math::{Point, Real, Vector};
+use rayon::prelude::*;
 
 /// Bits per axis of a packed cell key: 3 × 21 bits fit a `u64`.
 const AXIS_BITS: u32 = 21;
@@ -59,7 +60,7 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: Real) -> Result<PointCloud> {
         ));
     }
     // (packed cell key, point index): unique pairs, so the unstable sort is deterministic and
-    // puts each cell's points in input order.
+    // puts each cell's points in input order, in parallel as sequentially.
     let mut keyed: Vec<(u64, u32)> = cells
         .iter()
         .enumerate()
@@ -68,7 +69,7 @@ pub fn voxel_downsample(cloud: &PointCloud, voxel: Real) -> Result<PointCloud> {
             (key, i as u32)
         })
         .collect();
-    keyed.sort_unstable();
+    keyed.par_sort_unstable();
 
     // Runs of equal keys are the occupied cells; `first` is the cell's first input index.
     let mut runs: Vec<(u32, usize, usize)> = Vec::new();

@@ -22,7 +22,7 @@ use crate::error::{ErrorKind, ServiceError};
         (status = 400, description = "Malformed request, empty or invalid cloud, unknown name", body = dto::ErrorBody),
         (status = 413, description = "Body or cloud over the documented limits", body = dto::ErrorBody),
         (status = 422, description = "Well formed but not supported", body = dto::ErrorBody),
-        (status = 503, description = "Too many plans in flight", body = dto::ErrorBody),
+        (status = 503, description = "Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds", body = dto::ErrorBody, headers(("Retry-After" = u64, description = "Seconds until a retry is likely to be admitted"))),
         (status = 504, description = "Planning took longer than the request timeout", body = dto::ErrorBody),
     )
 )]
@@ -48,7 +48,7 @@ pub async fn plan(
         (status = 400, description = "Malformed request, grasp, shape or cloud", body = dto::ErrorBody),
         (status = 404, description = "An object_id the server does not know", body = dto::ErrorBody),
         (status = 413, description = "Body, grasps, objects, mesh size or cloud over the documented limits", body = dto::ErrorBody),
-        (status = 503, description = "Too many plans or evaluations in flight", body = dto::ErrorBody),
+        (status = 503, description = "Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds", body = dto::ErrorBody, headers(("Retry-After" = u64, description = "Seconds until a retry is likely to be admitted"))),
         (status = 504, description = "Evaluation took longer than the request timeout", body = dto::ErrorBody),
     )
 )]

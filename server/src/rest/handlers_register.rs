@@ -21,7 +21,7 @@ use crate::error::ServiceError;
         (status = 400, description = "Malformed request, empty or invalid cloud, bad tolerance", body = dto::ErrorBody),
         (status = 404, description = "Unknown model_id", body = dto::ErrorBody),
         (status = 413, description = "Body, scene or inline model over the limits", body = dto::ErrorBody),
-        (status = 503, description = "Too many requests in flight", body = dto::ErrorBody),
+        (status = 503, description = "Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds", body = dto::ErrorBody, headers(("Retry-After" = u64, description = "Seconds until a retry is likely to be admitted"))),
         (status = 504, description = "Registration took longer than the request timeout", body = dto::ErrorBody),
     )
 )]
