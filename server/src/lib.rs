@@ -14,6 +14,7 @@ pub mod service;
 
 use std::future::Future;
 use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::Context;
 use grasp_core::pipeline::{Limits, Pipeline};
@@ -28,9 +29,21 @@ pub use request_id::REQUEST_ID_HEADER;
 use crate::metrics::Metrics;
 use crate::service::GraspService;
 
+/// Streams one gRPC connection may have open at once: far above what the admission queue lets
+/// run (`max_concurrent_plans` + `max_queued_plans`), far below what would let one client hold
+/// unbounded server state.
+pub const GRPC_MAX_STREAMS_PER_CONNECTION: u32 = 64;
+/// HTTP/2 PING interval on idle gRPC connections.
+pub const GRPC_KEEPALIVE_INTERVAL: Duration = Duration::from_secs(30);
+/// How long a keepalive PING may go unanswered before the connection is closed.
+pub const GRPC_KEEPALIVE_TIMEOUT: Duration = Duration::from_secs(10);
+/// TCP keepalive on gRPC connections.
+pub const TCP_KEEPALIVE: Duration = Duration::from_secs(60);
+
 /// Runs both servers until `shutdown` resolves, then: readiness and gRPC health go NOT_SERVING,
 /// both keep serving for `config.shutdown_delay`, then stop accepting and drain in-flight
 /// requests for at most `config.shutdown_grace`.
+///
 /// Returns early with an error if either server fails.
 pub async fn serve(
     config: Config,
@@ -83,6 +96,15 @@ pub async fn serve(
     let planner = grpc::Planner::server(service.clone(), config.max_body_bytes);
     let mut grpc = tokio::spawn(
         tonic::transport::Server::builder()
+            // One connection may not open streams without bound: a client multiplexing more
+            // calls than this waits for its own streams to finish (HTTP/2 flow control).
+            .max_concurrent_streams(Some(GRPC_MAX_STREAMS_PER_CONNECTION))
+            .concurrency_limit_per_connection(GRPC_MAX_STREAMS_PER_CONNECTION as usize)
+            // Dead peers (a controller that lost power, a NAT that forgot the flow) are noticed
+            // and their connections closed instead of held open forever.
+            .http2_keepalive_interval(Some(GRPC_KEEPALIVE_INTERVAL))
+            .http2_keepalive_timeout(Some(GRPC_KEEPALIVE_TIMEOUT))
+            .tcp_keepalive(Some(TCP_KEEPALIVE))
             .layer(tower::util::MapResponseLayer::new(
                 grpc::oversize_is_resource_exhausted::<tonic::body::Body>,
             ))
