@@ -88,14 +88,16 @@ impl GraspService {
     }
 
     /// Plans grasps for the request `decode` yields. `Overloaded` when the queue is full or the
-    /// wait for a slot runs out, `Timeout` after `request_timeout`.
+    /// wait for a slot runs out, `Timeout` after `request_timeout` or at the caller's own
+    /// deadline, whichever comes first.
     pub async fn plan(
         &self,
+        caller_deadline: Option<Instant>,
         decode: impl FnOnce() -> Result<PlanRequest, ServiceError> + Send + 'static,
     ) -> Result<PlanResponse, ServiceError> {
         let pipeline = Arc::clone(&self.inner.pipeline);
         let result = self
-            .run_blocking("planning", move |deadline| {
+            .run_blocking("planning", caller_deadline, move |deadline| {
                 let mut request = decode()?;
                 request.deadline = Some(deadline);
                 Ok(pipeline.plan(&request)?)
@@ -129,12 +131,13 @@ impl GraspService {
     /// Scores grasps (`/evaluate`), under the same limit and timeout as planning.
     pub async fn evaluate(
         &self,
+        caller_deadline: Option<Instant>,
         decode: impl FnOnce() -> Result<EvaluateRequest, ServiceError> + Send + 'static,
     ) -> Result<EvaluateResponse, ServiceError> {
         let objects = Arc::clone(&self.inner.objects);
         let limits = self.inner.eval_limits;
         let result = self
-            .run_blocking("evaluation", move |_| {
+            .run_blocking("evaluation", caller_deadline, move |_| {
                 Ok(grasp_core::eval::evaluate(decode()?, &limits, &objects)?)
             })
             .await;
@@ -155,12 +158,13 @@ impl GraspService {
     /// (both are seconds of CPU at worst).
     pub async fn register(
         &self,
+        caller_deadline: Option<Instant>,
         decode: impl FnOnce() -> Result<RegisterRequest, ServiceError> + Send + 'static,
     ) -> Result<RegisterResponse, ServiceError> {
         let models = Arc::clone(&self.inner.models);
         let limits = self.inner.pipeline.limits().decode;
         let result = self
-            .run_blocking("registration", move |_| {
+            .run_blocking("registration", caller_deadline, move |_| {
                 Ok(run_register(&models, &decode()?, &limits)?)
             })
             .await;
@@ -198,10 +202,12 @@ impl GraspService {
     async fn run_blocking<T: Send + 'static>(
         &self,
         what: &'static str,
+        caller_deadline: Option<Instant>,
         work: impl FnOnce(Instant) -> Result<T, ServiceError> + Send + 'static,
     ) -> Result<T, ServiceError> {
         let inner = &self.inner;
-        let deadline = Instant::now() + inner.timeout;
+        let server_deadline = Instant::now() + inner.timeout;
+        let deadline = caller_deadline.map_or(server_deadline, |d| d.min(server_deadline));
         let permit = inner.admission.admit(deadline).await?;
         let in_flight = inner.metrics.plan_started();
         let service = Arc::clone(inner);
@@ -217,10 +223,14 @@ impl GraspService {
             Err(_) => Err(ServiceError::new(
                 ErrorKind::Timeout,
                 "timeout",
-                format!(
-                    "{what} took longer than the server's limit of {:.3} s",
-                    inner.timeout.as_secs_f64()
-                ),
+                if deadline < server_deadline {
+                    format!("{what} did not finish within the caller's deadline")
+                } else {
+                    format!(
+                        "{what} took longer than the server's limit of {:.3} s",
+                        inner.timeout.as_secs_f64()
+                    )
+                },
             )),
             Ok(Err(join)) => Err(ServiceError::new(
                 ErrorKind::Internal,
@@ -262,7 +272,7 @@ mod tests {
         let s = service(2);
         let mut r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
         r.max_grasps = 0;
-        let e = s.plan(move || Ok(r)).await.unwrap_err();
+        let e = s.plan(None, move || Ok(r)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::InvalidArgument);
         assert!(e.message().contains("max_grasps"), "{e}");
         assert_eq!(s.metrics().plans_in_flight(), 0);
@@ -274,13 +284,13 @@ mod tests {
         let held = hold_slot(&s).await;
         let r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
         let again = r.clone();
-        let e = s.plan(move || Ok(again)).await.unwrap_err();
+        let e = s.plan(None, move || Ok(again)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Overloaded);
         assert!(e.message().contains('1'), "{e}");
         assert!(e.retry_after().is_some());
         drop(held);
         assert_ne!(
-            s.plan(move || Ok(r)).await.unwrap_err().kind(),
+            s.plan(None, move || Ok(r)).await.unwrap_err().kind(),
             ErrorKind::Overloaded
         );
     }
@@ -292,7 +302,7 @@ mod tests {
         let decoded = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&decoded);
         let e = s
-            .plan(move || {
+            .plan(None, move || {
                 flag.store(true, Ordering::Release);
                 Err(ServiceError::new(ErrorKind::InvalidArgument, "bad", "bad"))
             })
@@ -304,6 +314,34 @@ mod tests {
     }
 
     #[tokio::test]
+    async fn a_call_past_the_callers_deadline_times_out_and_its_slot_comes_back() {
+        let s = service(1);
+        let slow_decode = || {
+            // Longer than the caller's budget, as a large upload's decoding would be.
+            std::thread::sleep(Duration::from_millis(200));
+            Ok(PlanRequest::new(CloudInput::Points(vec![Point::origin()])))
+        };
+        let deadline = Instant::now() + Duration::from_millis(20);
+        let e = s.plan(Some(deadline), slow_decode).await.unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Timeout);
+        assert!(e.message().contains("caller's deadline"), "{e}");
+        // The abandoned work stops at its first stage boundary (its deadline has passed) and
+        // gives the slot back; until then a new call would be refused (no queue here).
+        for _ in 0..200 {
+            if s.metrics().plans_in_flight() == 0 {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        assert_eq!(s.metrics().plans_in_flight(), 0);
+        let r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
+        assert_ne!(
+            s.plan(None, move || Ok(r)).await.unwrap_err().kind(),
+            ErrorKind::Overloaded
+        );
+    }
+
+    #[tokio::test]
     async fn registration_is_admitted_like_planning() {
         let s = service(1);
         let held = hold_slot(&s).await;
@@ -312,12 +350,12 @@ mod tests {
             ModelSource::Id("door_handle".into()),
         );
         let again = r.clone();
-        let e = s.register(move || Ok(again)).await.unwrap_err();
+        let e = s.register(None, move || Ok(again)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Overloaded);
         drop(held);
         // Admitted now: a one-point scene registers nothing, which is an answer, not an error.
         let response = s
-            .register(move || Ok(r))
+            .register(None, move || Ok(r))
             .await
             .expect("admitted once the permit is free");
         assert_eq!(response.fitness, 0.0);

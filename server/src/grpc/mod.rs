@@ -1,6 +1,6 @@
 //! The gRPC (tonic) transport: `grasp.v1.GraspPlanner` over the same [`GraspService`] as REST.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use axum::http;
 use grasp_api::pb;
@@ -39,12 +39,17 @@ impl GraspPlanner for Planner {
         request: Request<pb::PlanRequest>,
     ) -> Result<Response<pb::PlanResponse>, Status> {
         let service = self.service.clone();
-        observed(&self.service, PLAN_ROUTE, request, |r| async move {
-            let response = service
-                .plan(move || Ok(core::PlanRequest::try_from(r)?))
-                .await?;
-            Ok(pb::PlanResponse::from(&response))
-        })
+        observed(
+            &self.service,
+            PLAN_ROUTE,
+            request,
+            |r, deadline| async move {
+                let response = service
+                    .plan(deadline, move || Ok(core::PlanRequest::try_from(r)?))
+                    .await?;
+                Ok(pb::PlanResponse::from(&response))
+            },
+        )
         .await
     }
 
@@ -53,12 +58,19 @@ impl GraspPlanner for Planner {
         request: Request<pb::EvaluateRequest>,
     ) -> Result<Response<pb::EvaluateResponse>, Status> {
         let service = self.service.clone();
-        observed(&self.service, EVALUATE_ROUTE, request, |r| async move {
-            let response = service
-                .evaluate(move || Ok(grasp_core::eval::EvaluateRequest::try_from(r)?))
-                .await?;
-            Ok(pb::EvaluateResponse::from(&response))
-        })
+        observed(
+            &self.service,
+            EVALUATE_ROUTE,
+            request,
+            |r, deadline| async move {
+                let response = service
+                    .evaluate(deadline, move || {
+                        Ok(grasp_core::eval::EvaluateRequest::try_from(r)?)
+                    })
+                    .await?;
+                Ok(pb::EvaluateResponse::from(&response))
+            },
+        )
         .await
     }
 
@@ -67,18 +79,24 @@ impl GraspPlanner for Planner {
         request: Request<pb::RegisterRequest>,
     ) -> Result<Response<pb::RegisterResponse>, Status> {
         let service = self.service.clone();
-        observed(&self.service, REGISTER_ROUTE, request, |r| async move {
-            let response = service
-                .register(move || Ok(RegisterRequest::try_from(r)?))
-                .await?;
-            Ok(pb::RegisterResponse::from(&response))
-        })
+        observed(
+            &self.service,
+            REGISTER_ROUTE,
+            request,
+            |r, deadline| async move {
+                let response = service
+                    .register(deadline, move || Ok(RegisterRequest::try_from(r)?))
+                    .await?;
+                Ok(pb::RegisterResponse::from(&response))
+            },
+        )
         .await
     }
 }
 
 /// One span per call with its request id, one log line and one metrics sample when it ends,
-/// the request id echoed in the response metadata.
+/// the request id echoed in the response metadata. `call` gets the message and the caller's
+/// deadline from its `grpc-timeout` ([`caller_deadline`]).
 async fn observed<Req, Resp, F, Fut>(
     service: &GraspService,
     route: &'static str,
@@ -86,7 +104,7 @@ async fn observed<Req, Resp, F, Fut>(
     call: F,
 ) -> Result<Response<Resp>, Status>
 where
-    F: FnOnce(Req) -> Fut,
+    F: FnOnce(Req, Option<Instant>) -> Fut,
     Fut: std::future::Future<Output = Result<Resp, ServiceError>>,
 {
     let id = request_id(
@@ -97,7 +115,10 @@ where
     );
     let span = tracing::info_span!("grpc", request_id = %id, route = route);
     let start = Instant::now();
-    let result = call(request.into_inner()).instrument(span.clone()).await;
+    let deadline = caller_deadline(start, request.metadata().get(GRPC_TIMEOUT_HEADER));
+    let result = call(request.into_inner(), deadline)
+        .instrument(span.clone())
+        .await;
     let seconds = start.elapsed().as_secs_f64();
     let code = match &result {
         Ok(_) => tonic::Code::Ok,
@@ -115,6 +136,40 @@ where
         };
     }
     response
+}
+
+/// The header in which a gRPC client sends its deadline, as a timeout relative to the call.
+const GRPC_TIMEOUT_HEADER: &str = "grpc-timeout";
+
+/// The caller's deadline: `received` plus its `grpc-timeout` ("gRPC over HTTP2": 1–8 ASCII
+/// digits and a unit, H M S m u n), less a margin for the answer to travel back, since tonic
+/// cancels the call at the timeout itself and the caller should see DEADLINE_EXCEEDED, not
+/// CANCELLED. `None` without a valid header.
+fn caller_deadline(
+    received: Instant,
+    header: Option<&tonic::metadata::MetadataValue<tonic::metadata::Ascii>>,
+) -> Option<Instant> {
+    let timeout = parse_grpc_timeout(header?.to_str().ok()?)?;
+    // A tenth of the budget, at most 10 ms: enough to encode and send an error status.
+    let margin = (timeout / 10).min(Duration::from_millis(10));
+    Some(received + timeout.saturating_sub(margin))
+}
+
+fn parse_grpc_timeout(value: &str) -> Option<Duration> {
+    let (digits, unit) = value.split_at(value.len().checked_sub(1)?);
+    if digits.is_empty() || digits.len() > 8 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let n: u64 = digits.parse().ok()?;
+    Some(match unit {
+        "H" => Duration::from_secs(n.checked_mul(3600)?),
+        "M" => Duration::from_secs(n.checked_mul(60)?),
+        "S" => Duration::from_secs(n),
+        "m" => Duration::from_millis(n),
+        "u" => Duration::from_micros(n),
+        "n" => Duration::from_nanos(n),
+        _ => return None,
+    })
 }
 
 /// tonic refuses a request message over `max_decoding_message_size` from its length prefix
@@ -142,6 +197,25 @@ pub fn oversize_is_resource_exhausted<B>(mut response: http::Response<B>) -> htt
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grpc_timeouts_parse_by_the_protocol_and_nothing_else_does() {
+        assert_eq!(parse_grpc_timeout("1m"), Some(Duration::from_millis(1)));
+        assert_eq!(parse_grpc_timeout("30S"), Some(Duration::from_secs(30)));
+        assert_eq!(parse_grpc_timeout("2H"), Some(Duration::from_secs(7200)));
+        assert_eq!(
+            parse_grpc_timeout("99999999n"),
+            Some(Duration::from_nanos(99_999_999))
+        );
+        for bad in ["", "m", "123456789m", "10x", "-1S", "1.5S", "10 S"] {
+            assert_eq!(parse_grpc_timeout(bad), None, "{bad}");
+        }
+        let now = Instant::now();
+        let header = tonic::metadata::MetadataValue::from_static("200m");
+        let deadline = caller_deadline(now, Some(&header)).unwrap();
+        assert_eq!(deadline - now, Duration::from_millis(190));
+        assert_eq!(caller_deadline(now, None), None);
+    }
 
     #[test]
     fn only_the_size_refusal_is_rewritten() {

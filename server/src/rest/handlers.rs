@@ -32,7 +32,9 @@ pub async fn plan(
 ) -> Result<Json<dto::PlanResponse>, ServiceError> {
     let response = state
         .service
-        .plan(move || Ok(core::PlanRequest::try_from(body.parse()?)?))
+        .plan(None, move || {
+            Ok(core::PlanRequest::try_from(body.parse()?)?)
+        })
         .await?;
     rest_response(pb::PlanResponse::from(&response))
 }
@@ -58,7 +60,9 @@ pub async fn evaluate(
 ) -> Result<Json<EvaluateResponse>, ServiceError> {
     let response = state
         .service
-        .evaluate(move || Ok(grasp_core::eval::EvaluateRequest::try_from(body.parse()?)?))
+        .evaluate(None, move || {
+            Ok(grasp_core::eval::EvaluateRequest::try_from(body.parse()?)?)
+        })
         .await?;
     rest_response(pb::EvaluateResponse::from(&response))
 }

@@ -31,7 +31,9 @@ pub async fn register(
 ) -> Result<Json<RegisterResponse>, ServiceError> {
     let response = state
         .service
-        .register(move || Ok(core::RegisterRequest::try_from(body.parse()?)?))
+        .register(None, move || {
+            Ok(core::RegisterRequest::try_from(body.parse()?)?)
+        })
         .await?;
     rest_response(pb::RegisterResponse::from(&response))
 }
