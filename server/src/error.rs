@@ -33,12 +33,17 @@ pub struct ServiceError {
     retry_after: Option<Duration>,
 }
 
+/// Longest error message sent or logged, in bytes. Messages quote the caller's input (an unknown
+/// name, a bad value); a caller that sends a megabyte-long name must not get it echoed back into
+/// the response, the log line and `grpc-message`.
+pub const MAX_MESSAGE_BYTES: usize = 1024;
+
 impl ServiceError {
     pub fn new(kind: ErrorKind, code: &'static str, message: impl Into<String>) -> Self {
         Self {
             kind,
             code,
-            message: message.into(),
+            message: bounded(message.into()),
             retry_after: None,
         }
     }
@@ -88,6 +93,22 @@ impl ServiceError {
             ErrorKind::Internal => tonic::Code::Internal,
         }
     }
+}
+
+/// `message` cut to at most [`MAX_MESSAGE_BYTES`] (on a character boundary), saying how much was
+/// cut.
+fn bounded(mut message: String) -> String {
+    if message.len() <= MAX_MESSAGE_BYTES {
+        return message;
+    }
+    let total = message.len();
+    let mut end = MAX_MESSAGE_BYTES;
+    while !message.is_char_boundary(end) {
+        end -= 1;
+    }
+    message.truncate(end);
+    message.push_str(&format!("… ({} of {total} bytes not shown)", total - end));
+    message
 }
 
 impl From<grasp_core::Error> for ServiceError {
@@ -170,6 +191,25 @@ mod tests {
             status.metadata().get(GRPC_ERROR_CODE_KEY).unwrap(),
             "too_many_points"
         );
+    }
+
+    #[test]
+    fn long_messages_are_cut_on_a_character_boundary() {
+        let name = "é".repeat(100_000);
+        let e = ServiceError::from(grasp_core::Error::Unknown {
+            what: "planner",
+            name: name.clone(),
+            expected: "network, geometric".into(),
+        });
+        assert!(
+            e.message().len() < MAX_MESSAGE_BYTES + 64,
+            "{}",
+            e.message().len()
+        );
+        assert!(e.message().contains("bytes not shown"));
+        assert!(e.message().starts_with("unknown planner"));
+        let short = ServiceError::new(ErrorKind::InvalidArgument, "bad", "short");
+        assert_eq!(short.message(), "short");
     }
 
     #[test]
