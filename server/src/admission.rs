@@ -11,7 +11,7 @@
 //! own deadline.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
@@ -28,22 +28,24 @@ const SERVICE_TIME_WEIGHT: f64 = 0.1;
 
 #[derive(Debug)]
 pub struct Admission {
+    /// One per call running.
     permits: Arc<Semaphore>,
+    /// One per call running or waiting: a call that cannot take one is refused at once. Held
+    /// until the call's work ends, with its running permit, so that the count drops the moment
+    /// a slot frees (a waiter handed the slot but not yet polled does not hold a place twice).
+    tickets: Arc<Semaphore>,
     max_running: usize,
     max_queued: usize,
     max_wait: Duration,
-    queued: AtomicUsize,
     /// Moving average of a call's service time, in microseconds (0: none measured yet).
     service_us: AtomicU64,
 }
 
-/// Leaves the queue count when dropped: on admission, on refusal and on a cancelled wait alike.
-struct InQueue<'a>(&'a AtomicUsize);
-
-impl Drop for InQueue<'_> {
-    fn drop(&mut self) {
-        self.0.fetch_sub(1, Ordering::AcqRel);
-    }
+/// What an admitted call holds until its work ends: its place in the system and its slot.
+#[derive(Debug)]
+pub struct Admitted {
+    _ticket: OwnedSemaphorePermit,
+    _permit: OwnedSemaphorePermit,
 }
 
 impl Admission {
@@ -51,41 +53,47 @@ impl Admission {
         let max_running = max_running.max(1);
         Self {
             permits: Arc::new(Semaphore::new(max_running)),
+            tickets: Arc::new(Semaphore::new(max_running + max_queued)),
             max_running,
             max_queued,
             max_wait,
-            queued: AtomicUsize::new(0),
             service_us: AtomicU64::new(0),
         }
     }
 
-    /// A permit to run one call, waiting in the queue until `deadline` or the queue's own limit,
+    /// A slot to run one call, waiting in the queue until `deadline` or the queue's own limit,
     /// whichever comes first. Refused (`Overloaded`, with a retry hint) when the queue is full or
     /// the wait runs out.
-    pub async fn admit(&self, deadline: Instant) -> Result<OwnedSemaphorePermit, ServiceError> {
-        if let Ok(permit) = Arc::clone(&self.permits).try_acquire_owned() {
-            return Ok(permit);
-        }
-        let position = self.queued.fetch_add(1, Ordering::AcqRel);
-        let _in_queue = InQueue(&self.queued);
-        if position >= self.max_queued {
+    pub async fn admit(&self, deadline: Instant) -> Result<Admitted, ServiceError> {
+        let Ok(ticket) = Arc::clone(&self.tickets).try_acquire_owned() else {
             return Err(self.refusal(format!(
                 "{} calls are running and {} waiting, the limits of this server",
                 self.max_running, self.max_queued
             )));
-        }
+        };
         let start = Instant::now();
         let wait_until = deadline.min(start + self.max_wait);
         let acquire = Arc::clone(&self.permits).acquire_owned();
         match tokio::time::timeout_at(wait_until.into(), acquire).await {
-            Ok(Ok(permit)) => Ok(permit),
+            Ok(Ok(permit)) => Ok(Admitted {
+                _ticket: ticket,
+                _permit: permit,
+            }),
             // The semaphore is never closed; a closed one would refuse the same way.
-            Ok(Err(_)) | Err(_) => Err(self.refusal(format!(
-                "no slot freed in {:.3} s in the queue ({} calls running)",
-                start.elapsed().as_secs_f64(),
-                self.max_running
-            ))),
+            Ok(Err(_)) | Err(_) => {
+                drop(ticket);
+                Err(self.refusal(format!(
+                    "no slot freed in {:.3} s in the queue ({} calls running)",
+                    start.elapsed().as_secs_f64(),
+                    self.max_running
+                )))
+            }
         }
+    }
+
+    /// Calls running or waiting now.
+    fn in_system(&self) -> usize {
+        (self.max_running + self.max_queued).saturating_sub(self.tickets.available_permits())
     }
 
     /// Records how long one admitted call ran, for the retry hint.
@@ -106,7 +114,7 @@ impl Admission {
     /// [`MIN_RETRY_AFTER`, `MAX_RETRY_AFTER`].
     pub fn retry_after(&self) -> Duration {
         let service = Duration::from_micros(self.service_us.load(Ordering::Relaxed));
-        let ahead = (self.queued.load(Ordering::Acquire) + self.max_running) as u32;
+        let ahead = self.in_system().max(self.max_running) as u32;
         let drain = service * ahead / self.max_running as u32;
         Duration::from_secs(drain.as_secs_f64().ceil() as u64)
             .clamp(MIN_RETRY_AFTER, MAX_RETRY_AFTER)
@@ -136,7 +144,7 @@ mod tests {
             let admission = Arc::clone(&admission);
             async move { admission.admit(far).await.map(drop) }
         });
-        while admission.queued.load(Ordering::Acquire) == 0 {
+        while admission.in_system() < 2 {
             tokio::task::yield_now().await;
         }
         // ... the third finds the queue full and is refused at once.
@@ -145,7 +153,7 @@ mod tests {
         assert!(refused.retry_after().unwrap() >= MIN_RETRY_AFTER);
         drop(running);
         queued.await.unwrap().unwrap();
-        assert_eq!(admission.queued.load(Ordering::Acquire), 0);
+        assert_eq!(admission.in_system(), 0);
     }
 
     #[tokio::test]
@@ -163,7 +171,31 @@ mod tests {
         assert_eq!(err.code(), "overloaded");
         assert!(start.elapsed() >= Duration::from_millis(50));
         assert!(start.elapsed() < Duration::from_secs(2));
-        assert_eq!(admission.queued.load(Ordering::Acquire), 0);
+        assert_eq!(admission.in_system(), 1);
+    }
+
+    #[tokio::test]
+    async fn a_slot_handed_to_a_waiter_does_not_count_twice() {
+        // One slot, one place in the queue: a caller that re-sends the moment its call ends
+        // must find the place its predecessor's waiter left, even before that waiter runs.
+        let admission = Arc::new(Admission::new(1, 1, Duration::from_secs(5)));
+        let far = Instant::now() + Duration::from_secs(10);
+        let first = admission.admit(far).await.unwrap();
+        let waiter = tokio::spawn({
+            let admission = Arc::clone(&admission);
+            async move { admission.admit(far).await.map(drop) }
+        });
+        while admission.in_system() < 2 {
+            tokio::task::yield_now().await;
+        }
+        drop(first);
+        // The waiter holds the slot now but may not have been polled; the next caller queues.
+        let next = tokio::spawn({
+            let admission = Arc::clone(&admission);
+            async move { admission.admit(far).await.map(drop) }
+        });
+        waiter.await.unwrap().unwrap();
+        next.await.unwrap().unwrap();
     }
 
     #[test]

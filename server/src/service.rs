@@ -258,8 +258,8 @@ mod tests {
         GraspService::new(Pipeline::default(), &config, Arc::default())
     }
 
-    /// Takes a slot as a running call would, until the permit is dropped.
-    async fn hold_slot(s: &GraspService) -> tokio::sync::OwnedSemaphorePermit {
+    /// Takes a slot as a running call would, until it is dropped.
+    async fn hold_slot(s: &GraspService) -> crate::admission::Admitted {
         s.inner
             .admission
             .admit(Instant::now() + Duration::from_secs(10))
