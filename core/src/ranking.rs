@@ -244,6 +244,7 @@ mod tests {
                 width: 0.04,
                 score,
             },
+            friction: 0.0,
             quality: score,
             score,
             contacts: [contact; 2],

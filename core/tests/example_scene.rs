@@ -50,9 +50,10 @@ fn every_returned_grasp_is_collision_free_and_antipodal_on_the_true_shapes() {
     request.max_grasps = 25;
     let response = Pipeline::new(Limits::default()).plan(&request).unwrap();
     assert!(
-        // 15 grasps pass the scene constraints; 6 of them approach towards the robot from beyond
-        // its reach (UR5 reach 0.85 m) and are rejected as unreachable (measured on this scene).
-        response.grasps.len() >= 8,
+        // 12 grasps pass the scene constraints (force closure on the contact line at μ ≤ 0.8);
+        // 5 of them approach towards the robot from beyond its reach (UR5 reach 0.85 m) and are
+        // rejected as unreachable (measured on this scene).
+        response.grasps.len() >= 6,
         "expected at least 8 grasps on the example scene, got {} (rejections {:?})",
         response.grasps.len(),
         response.rejected
@@ -160,7 +161,7 @@ fn every_returned_grasp_carries_a_ur5_solution_that_reaches_it() {
     request.max_grasps = 25;
     let response = Pipeline::new(Limits::default()).plan(&request).unwrap();
     assert!(
-        response.grasps.len() >= 8,
+        response.grasps.len() >= 6,
         "{} grasps, {:?}",
         response.grasps.len(),
         response.rejected

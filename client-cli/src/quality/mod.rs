@@ -83,6 +83,10 @@ pub struct Run {
     pub server_ms: f64,
     pub server_ms_without_robot: f64,
     pub round_trip_ms: f64,
+    /// The evaluator's reason for each returned grasp, in rank order (`ok` is a success).
+    pub outcomes: Vec<String>,
+    /// Returned width and the pads' separation at contact (m), per grasp in rank order.
+    pub widths: Vec<(f64, Option<f64>)>,
 }
 
 pub async fn run(args: &QualityArgs) -> Result<String> {
@@ -268,5 +272,12 @@ async fn run_one(
         server_ms,
         server_ms_without_robot: server_ms - robot_ms,
         round_trip_ms,
+        outcomes: eval.verdicts.iter().map(|v| v.reason.clone()).collect(),
+        widths: plan
+            .grasps
+            .iter()
+            .zip(&eval.verdicts)
+            .map(|(g, v)| (g.width, v.closed_width))
+            .collect(),
     })
 }

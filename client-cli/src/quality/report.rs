@@ -391,6 +391,8 @@ mod tests {
             server_ms: 60.0,
             server_ms_without_robot: 50.0,
             round_trip_ms: 70.0,
+            outcomes: Vec::new(),
+            widths: Vec::new(),
         }
     }
 

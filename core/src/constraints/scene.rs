@@ -13,6 +13,8 @@
 //! antipodal.
 
 use crate::cloud::index::Neighbor;
+use crate::eval::closing_cloud::NORMAL_RADIUS;
+use crate::eval::first_contact::nearest_line_of_action;
 use crate::geometry::OrientedBox;
 use crate::grasp::Grasp;
 use crate::gripper::{GripperGeometry, PointClass, box_distance, grow_run};
@@ -41,38 +43,70 @@ impl Default for QualityWeights {
     }
 }
 
+/// Default of [`SceneConfig::hidden_depth`]: every unobserved point behind a surface counts as
+/// occupied. Thickness priors of 5 and 8 cm returned 1–2 more grasps per scene on the validation
+/// set at the same precision@10, with the palm colliding 2–5× as often on occluded scenes
+/// (docs/BENCHMARKS.md), so the default stays the strict rule.
+pub const HIDDEN_DEPTH: Real = Real::INFINITY;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneConfig {
     /// ε of eq. 2.12 (m): the request's `clearance`, default 0.005.
     pub clearance: Real,
-    /// Friction coefficient μ of the antipodal check: the friction cone's half-angle is atan μ.
-    /// 0.5 is the middle of GraspNet-1Billion's μ range (0.2 to 1.2).
+    /// Friction coefficient μ of each contact's normal test against its pad's axis: the friction
+    /// cone's half-angle is atan μ. 0.5 is the middle of GraspNet-1Billion's μ range (0.2 to 1.2).
     pub friction: Real,
+    /// Largest μ force closure may need on the line between the two contacts (the evaluator's
+    /// test, Nguyen 1988): the evaluator's success threshold, 0.8. A margin below it (0.6)
+    /// returned fewer grasps at the same precision@10 on the validation set (docs/BENCHMARKS.md).
+    pub line_friction: Real,
     /// Fewest observed points in the closing region for the grasp to hold anything.
     pub min_closing_points: usize,
     /// Points within this distance (m) of the outermost closing point along x are what a pad
     /// touches: about one voxel of the dense cloud, so a pad's patch is one layer of points.
     pub contact_band: Real,
+    /// How deep (m) behind an observed surface unobserved space counts as occupied for the palm
+    /// ([`crate::constraints::visibility::VisibilityMap::is_hidden`]): a thickness prior of the objects a two-finger gripper
+    /// holds.
+    pub hidden_depth: Real,
     pub weights: QualityWeights,
 }
+
+impl SceneConfig {
+    /// The clearance kept from the table plane: at most [`TABLE_CLEARANCE`], since the plane is
+    /// fitted to thousands of points and known far better than any one observed point.
+    pub fn table_clearance(&self) -> Real {
+        self.clearance.min(TABLE_CLEARANCE)
+    }
+}
+
+/// The table's clearance (m): the fitted plane is within 0.1° and 0.6 mm of the true one on the
+/// benchmark's renders (docs/BENCHMARKS.md) and within 0.03° and 0.1 mm at the grasps on the
+/// shipped example, so 2 mm keeps the fingers off it with a margin, where the observed points'
+/// 5 mm kept the gripper off most low objects (cans on their side, utensils, lids).
+pub const TABLE_CLEARANCE: Real = 0.002;
 
 impl Default for SceneConfig {
     fn default() -> Self {
         Self {
             clearance: 0.005,
             friction: 0.5,
+            line_friction: 0.8,
             min_closing_points: 3,
             contact_band: 0.003,
+            hidden_depth: HIDDEN_DEPTH,
             weights: QualityWeights::default(),
         }
     }
 }
 
-/// What a pad touches: the mean of its patch, in the cloud frame.
+/// What a pad touches, in the cloud frame: the first point it reaches nearest the line of action
+/// ([`crate::eval::first_contact`], the evaluator's rule) and the surface normal there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
     pub point: Point,
-    /// Mean unit normal of the patch.
+    /// Mean unit normal of the patch's points within [`NORMAL_RADIUS`] of `point` (on the pad),
+    /// facing the pad.
     pub normal: UnitVector,
     /// Angle (rad) between the normal and the direction towards the pad.
     pub cone_angle: Real,
@@ -87,6 +121,10 @@ pub struct Contact {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Accepted {
     pub grasp: Grasp,
+    /// The friction coefficient force closure needs on the line between the two contacts
+    /// (Nguyen 1988: tan of the larger cone angle), as the evaluator measures it; a contact held
+    /// at the silhouette counts with its assumed normal.
+    pub friction: Real,
     /// Stability term in [0, 1] (see [`check_near`]).
     pub quality: Real,
     /// The ranking score: the candidate's own score times `quality`, in [0, 1].
@@ -95,16 +133,20 @@ pub struct Accepted {
     pub contacts: [Contact; 2],
 }
 
-/// Checks one grasp; queries the index for the points around the gripper.
+/// Checks one grasp as [`filter`] does (lifted off the table where that clears it, refined when
+/// accepted); queries the index for the points around the gripper.
 pub fn check(
     view: &SceneView,
     gripper: &GripperGeometry,
     config: &SceneConfig,
     grasp: &Grasp,
 ) -> Result<Accepted, RejectReason> {
+    let grasp = lift_off_table(view, gripper, config, grasp).unwrap_or(*grasp);
     let (center, radius) = gripper.bounding_ball(config.clearance);
     let neighbors = view.index().within(&(grasp.pose * center), radius);
-    check_near(view, gripper, config, grasp, &neighbors)
+    clear_of_table_and_obstacles(view, gripper, config, &grasp)?;
+    check_points(view, gripper, config, &grasp, &neighbors)
+        .map(|checked| refine(view, gripper, config, checked))
 }
 
 /// Checks every candidate, counts the rejected ones by reason and returns the accepted ones in
@@ -163,6 +205,14 @@ fn chunk_verdicts(
     let mut cache: Option<(Point, Vec<Neighbor>)> = None;
     let mut out = Vec::with_capacity(candidates.len());
     for grasp in candidates {
+        let lifted;
+        let grasp = match lift_off_table(view, gripper, config, grasp) {
+            Some(g) => {
+                lifted = g;
+                &lifted
+            }
+            None => grasp,
+        };
         let verdict = clear_of_table_and_obstacles(view, gripper, config, grasp).and_then(|()| {
             let c = grasp.pose * center;
             let fresh = match &cache {
@@ -174,11 +224,61 @@ fn chunk_verdicts(
             }
             let neighbors = cache.as_ref().map_or(&[][..], |(_, n)| n.as_slice());
             check_points(view, gripper, config, grasp, neighbors)
+                .map(|checked| refine(view, gripper, config, checked))
         });
         out.push(verdict);
     }
     out
 }
+
+/// A candidate whose fingers reach into the table's clearance, moved back along its approach
+/// until they clear it, when that takes at most [`MAX_LIFT`] (the contact then sits nearer the
+/// finger tips, still on the pads: the checks that follow verify it). `None` when the candidate
+/// already clears the table or cannot be lifted clear. Low objects (cans on their side,
+/// utensils, lids) are held near the table, where a depth chosen for the object alone puts the
+/// finger tips into it.
+fn lift_off_table(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    grasp: &Grasp,
+) -> Option<Grasp> {
+    let table = view.table.as_ref()?;
+    let lowest = gripper
+        .parts_at(&grasp.pose, grasp.width)
+        .iter()
+        .flat_map(|b| b.corners())
+        .map(|c| table.signed_distance(&c))
+        .fold(Real::INFINITY, Real::min);
+    let clearance = config.table_clearance();
+    if lowest > clearance {
+        return None;
+    }
+    // Backing off along −approach raises every point by −approach·n per metre.
+    let rise = -grasp.approach().dot(&table.normal);
+    if rise < MIN_LIFT_RISE {
+        return None;
+    }
+    let back = (clearance - lowest + LIFT_SLACK) / rise;
+    (back <= MAX_LIFT).then(|| Grasp {
+        pose: Pose::from_parts(
+            (grasp.pose.translation.vector - grasp.approach() * back).into(),
+            grasp.pose.rotation,
+        ),
+        ..*grasp
+    })
+}
+
+/// Farthest (m) a candidate is moved back to clear the table: 1.5 cm keeps a contact seated
+/// 3 cm behind the finger tips (the deepest of the geometric planner's depths) on the pads.
+const MAX_LIFT: Real = 0.015;
+
+/// Approaches more horizontal than this (the cosine with the table's normal) gain too little
+/// height per metre backed off to be lifted.
+const MIN_LIFT_RISE: Real = 0.3;
+
+/// Height (m) left above the clearance after a lift, so rounding does not fail it again.
+const LIFT_SLACK: Real = 2e-4;
 
 /// How far (m) a candidate's query ball may sit from the cached one in [`filter`].
 const CACHE_SLACK: Real = 0.015;
@@ -200,7 +300,7 @@ pub fn check_near(
     neighbors: &[Neighbor],
 ) -> Result<Accepted, RejectReason> {
     clear_of_table_and_obstacles(view, gripper, config, grasp)?;
-    check_points(view, gripper, config, grasp, neighbors)
+    check_points(view, gripper, config, grasp, neighbors).map(|c| c.accepted)
 }
 
 /// Checks (b) and (c): every part corner more than ε above the table, every part more than ε
@@ -217,7 +317,7 @@ fn clear_of_table_and_obstacles(
         let low = parts
             .iter()
             .flat_map(|b| b.corners())
-            .any(|c| table.signed_distance(&c) <= eps);
+            .any(|c| table.signed_distance(&c) <= config.table_clearance());
         if low {
             return Err(RejectReason::CollisionTable);
         }
@@ -229,12 +329,20 @@ fn clear_of_table_and_obstacles(
         let palm = &parts[2];
         if palm_samples(palm)
             .iter()
-            .any(|q| visibility.is_hidden(q, eps))
+            .any(|q| visibility.is_hidden(q, eps, config.hidden_depth))
         {
             return Err(RejectReason::CollisionHidden);
         }
     }
     Ok(())
+}
+
+/// An accepted grasp with the extent (x in its TCP frame) of the observed points its pads close
+/// on.
+#[derive(Debug, Clone, Copy)]
+struct Checked {
+    accepted: Accepted,
+    span: (Real, Real),
 }
 
 /// The checks on the observed points: (a), (d), (e), (f), (g) and the quality.
@@ -244,11 +352,11 @@ fn check_points(
     config: &SceneConfig,
     grasp: &Grasp,
     neighbors: &[Neighbor],
-) -> Result<Accepted, RejectReason> {
-    let accepted = check_observed_points(view, gripper, config, grasp, neighbors)?;
-    let hidden = accepted.contacts.map(|c| !c.observed);
+) -> Result<Checked, RejectReason> {
+    let checked = check_observed_points(view, gripper, config, grasp, neighbors)?;
+    let hidden = checked.accepted.contacts.map(|c| !c.observed);
     if hidden == [false, false] {
-        return Ok(accepted);
+        return Ok(checked);
     }
     // The far side of a curved object bulges past its silhouette where the camera cannot see it
     // (a cylinder seen at an angle is widest behind its visible outline), so each finger on a
@@ -273,6 +381,8 @@ fn check_points(
         width,
         ..*grasp
     };
+    // Widened, a tilted gripper's finger reaches lower: the table and boxes are checked again.
+    clear_of_table_and_obstacles(view, gripper, config, &widened)?;
     check_observed_points(view, gripper, config, &widened, neighbors)
 }
 
@@ -304,6 +414,93 @@ const HIDDEN_SIDE_MARGIN: Real = 0.01;
 /// Largest |cos| between a hidden pad's axis and the line of sight: sin 30°.
 const HIDDEN_MAX_SIGHT_COS: Real = 0.5;
 
+/// Refines an accepted grasp on the observed points, as a self-centring gripper closing on them
+/// would settle: the closing axis turned towards the contact normals (the bisector of the two
+/// inward normals, or the one observed normal; at most [`MAX_ALIGNMENT`]), the TCP centred
+/// between the contacts along that axis, and the width cut to the observed span plus
+/// [`WIDTH_MARGIN`] per side. Each step is checked again with every test of eq. 2.12 on a fresh
+/// neighborhood; the refined grasp replaces the original only if it passes and needs no more
+/// friction. A loose width lets the opened fingers reach neighbours and hides how wide the
+/// object is; an axis a few degrees off the normals is the commonest force-closure failure.
+fn refine(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    checked: Checked,
+) -> Accepted {
+    let original = checked.accepted;
+    let check = |grasp: &Grasp| -> Option<Checked> {
+        let (center, radius) = gripper.bounding_ball(config.clearance);
+        let neighbors = view.index().within(&(grasp.pose * center), radius);
+        clear_of_table_and_obstacles(view, gripper, config, grasp).ok()?;
+        check_points(view, gripper, config, grasp, &neighbors).ok()
+    };
+    let aligned = aligned_pose(&original);
+    let settled = match aligned.and_then(|pose| {
+        check(&Grasp {
+            pose,
+            ..original.grasp
+        })
+    }) {
+        Some(c) if c.accepted.friction <= original.friction => c,
+        _ => checked,
+    };
+    let (lo, hi) = settled.span;
+    let pose = settled.accepted.grasp.pose;
+    let shift = pose.rotation * Vector::x() * (0.5 * (lo + hi));
+    let tight = Grasp {
+        pose: Pose::from_parts((pose.translation.vector + shift).into(), pose.rotation),
+        width: (hi - lo + 2.0 * WIDTH_MARGIN).min(gripper.max_width),
+        ..settled.accepted.grasp
+    };
+    match check(&tight) {
+        Some(c) if c.accepted.friction <= settled.accepted.friction + FRICTION_TOLERANCE => {
+            c.accepted
+        }
+        _ => settled.accepted,
+    }
+}
+
+/// The pose with its closing axis turned (about the TCP, by the smallest rotation) onto the
+/// direction the contact normals ask for; `None` when it is already there or the normals
+/// disagree by more than [`MAX_ALIGNMENT`].
+fn aligned_pose(accepted: &Accepted) -> Option<Pose> {
+    let [left, right] = accepted.contacts;
+    // Inward normals: the left contact's points along +x, the right's along −x.
+    let wanted = match (left.observed, right.observed) {
+        (true, true) => -left.normal.into_inner() + right.normal.into_inner(),
+        (true, false) => -left.normal.into_inner(),
+        (false, true) => right.normal.into_inner(),
+        (false, false) => return None,
+    };
+    let wanted = wanted.try_normalize(1e-9)?;
+    let axis = accepted.grasp.pose.rotation * Vector::x();
+    let turn = crate::math::Rotation::rotation_between(&axis, &wanted)?;
+    let angle = turn.angle();
+    if !(MIN_ALIGNMENT..=MAX_ALIGNMENT).contains(&angle) {
+        return None;
+    }
+    Some(Pose::from_parts(
+        accepted.grasp.pose.translation,
+        turn * accepted.grasp.pose.rotation,
+    ))
+}
+
+/// Largest turn (rad) of the closing axis towards the normals: 15°, beyond which the normals are
+/// more likely noise or a second surface than the face the pads hold.
+const MAX_ALIGNMENT: Real = 0.261_799_39;
+
+/// Turns below this (rad, 0.5°) are not worth another check.
+const MIN_ALIGNMENT: Real = 0.008_726_65;
+
+/// Free space (m) left between each pad and the observed surface it closes on: the evaluator
+/// opens another `EvalConfig::opening_margin` beyond it, and a 3 mm voxel's noise fits inside.
+pub const WIDTH_MARGIN: Real = 0.004;
+
+/// A tightened grasp may need this much more friction (tan of the angle) than the loose one:
+/// re-centring moves the contacts by at most a voxel.
+const FRICTION_TOLERANCE: Real = 0.02;
+
 /// The observed points of one grasp's neighborhood that the open gripper's parts meet.
 struct ClosingRegion {
     /// Points between the pads (grasp frame) with their cloud index.
@@ -325,13 +522,23 @@ fn check_observed_points(
     config: &SceneConfig,
     grasp: &Grasp,
     neighbors: &[Neighbor],
-) -> Result<Accepted, RejectReason> {
+) -> Result<Checked, RejectReason> {
     let width = gripper.clamp_width(grasp.width);
     let region = closing_region(view, gripper, config, grasp, width, neighbors)?;
     let (x_min, x_max) = width_run(gripper, config, &region)?;
     let pad_axis = region.axes[0];
-    let (left, left_len) = pad_contact(view, config, &region, -pad_axis, x_min)?;
-    let (right, right_len) = pad_contact(view, config, &region, pad_axis, x_max)?;
+    let (mut left, left_len) = pad_contact(view, config, &region, -pad_axis, x_min)?;
+    let (mut right, right_len) = pad_contact(view, config, &region, pad_axis, x_max)?;
+    // (g) on the line between the contacts, which is what force closure tests (Nguyen 1988):
+    // a pad axis inside both cones says nothing when the contacts are offset along the pads.
+    let [cone_left, cone_right] = line_cone_angles(&left, &right);
+    left.cone_angle = cone_left;
+    right.cone_angle = cone_right;
+    let cone_limit = config.line_friction.max(0.0).atan();
+    if cone_left.max(cone_right) > cone_limit {
+        return Err(RejectReason::NotAntipodal);
+    }
+    let friction = cone_left.max(cone_right).tan();
     let quality = stability(
         gripper,
         config,
@@ -340,12 +547,32 @@ fn check_observed_points(
         0.5 * (x_min + x_max),
         width,
     );
-    Ok(Accepted {
-        grasp: *grasp,
-        quality,
-        score: (grasp.score.clamp(0.0, 1.0) * quality).clamp(0.0, 1.0),
-        contacts: [left, right],
+    Ok(Checked {
+        accepted: Accepted {
+            grasp: *grasp,
+            friction,
+            quality,
+            score: (grasp.score.clamp(0.0, 1.0) * quality).clamp(0.0, 1.0),
+            contacts: [left, right],
+        },
+        span: (x_min, x_max),
     })
+}
+
+/// The angle between each contact's inward normal and the line to the other contact (left,
+/// right); a right angle when the contacts coincide.
+fn line_cone_angles(left: &Contact, right: &Contact) -> [Real; 2] {
+    let line = right.point - left.point;
+    let Some(u) = line.try_normalize(1e-9) else {
+        return [std::f64::consts::FRAC_PI_2; 2];
+    };
+    // Contact normals face their pads: the inward normal of the left contact is −normal.
+    let angle =
+        |inward: Vector, towards: Vector| inward.cross(&towards).norm().atan2(inward.dot(&towards));
+    [
+        angle(-left.normal.into_inner(), u),
+        angle(-right.normal.into_inner(), -u),
+    ]
 }
 
 /// Sorts the neighbors into the closing region, the fingers' footprint and the finger-side
@@ -449,19 +676,24 @@ fn pad_contact(
     let points = view.points();
     let normals = view.normals();
     let cos_limit = config.friction.max(0.0).atan().cos();
-    let mut sum_p = Vector::zeros();
-    let mut sum_n = Vector::zeros();
-    let (mut z_lo, mut z_hi, mut count) = (Real::INFINITY, Real::NEG_INFINITY, 0usize);
-    for (p, i) in &region.closing {
-        if (p.x - edge).abs() <= config.contact_band {
-            sum_p += points[*i].coords;
-            sum_n += normals[*i];
-            z_lo = z_lo.min(p.z);
-            z_hi = z_hi.max(p.z);
-            count += 1;
-        }
-    }
-    let point = Point::from(sum_p / count as Real);
+    let patch: Vec<&(Point, usize)> = region
+        .closing
+        .iter()
+        .filter(|(p, _)| (p.x - edge).abs() <= config.contact_band)
+        .collect();
+    let (z_lo, z_hi) = patch
+        .iter()
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), (p, _)| {
+            (lo.min(p.z), hi.max(p.z))
+        });
+    let count = patch.len();
+    let &&(first, first_index) = nearest_line_of_action(patch.iter().map(|c| (c, [c.0.y, c.0.z])))
+        .expect("the outermost closing point lies in its own patch");
+    let point = points[first_index];
+    let sum_n = patch
+        .iter()
+        .filter(|(p, _)| (p.y - first.y).powi(2) + (p.z - first.z).powi(2) <= NORMAL_RADIUS.powi(2))
+        .fold(Vector::zeros(), |sum, (_, i)| sum + normals[*i]);
     let normal = UnitVector::try_new(sum_n, 1e-9);
     let observed = match normal {
         None => Err(RejectReason::ContactNormal),
@@ -676,11 +908,36 @@ mod tests {
     #[test]
     fn a_finger_through_the_table_is_a_table_collision() {
         let (cloud, index) = scene(|_| {});
-        // The finger tips reach z = h − 0.010 = 0.002, closer to the table than ε.
-        let g = top_down(0.2, 0.0, 0.012, 0.05);
+        // The finger tips reach z = h − 0.010 = −0.015, through the table by more than a lift
+        // can clear.
+        let g = top_down(0.2, 0.0, -0.005, 0.05);
         assert_eq!(
             verdict(&cloud, &index, &[], &g).unwrap_err(),
             RejectReason::CollisionTable
+        );
+    }
+
+    #[test]
+    fn a_grasp_near_the_table_is_lifted_clear_of_it() {
+        let (cloud, index) = scene(|_| {});
+        let view = SceneView::new(&cloud, &index, &[], VIEWPOINT)
+            .unwrap()
+            .with_table(Some(table()));
+        let gripper = GripperGeometry::default();
+        let config = SceneConfig::default();
+        // The finger tips at z = 0.001, inside the table's clearance: backed off 1.2 mm + slack.
+        let g = top_down(0.2, 0.0, 0.011, 0.05);
+        let lifted = lift_off_table(&view, &gripper, &config, &g).unwrap();
+        let tips = lifted.pose.translation.vector.z - gripper.finger_tip_z;
+        assert!(
+            (tips - config.table_clearance() - LIFT_SLACK).abs() < 1e-9,
+            "tips at {tips}"
+        );
+        assert_eq!(lifted.pose.rotation, g.pose.rotation);
+        // Already clear: untouched; too deep or approaching sideways: not lifted.
+        assert!(lift_off_table(&view, &gripper, &config, &top_down(0.2, 0.0, 0.05, 0.0)).is_none());
+        assert!(
+            lift_off_table(&view, &gripper, &config, &top_down(0.2, 0.0, -0.005, 0.0)).is_none()
         );
     }
 
@@ -877,7 +1134,7 @@ mod tests {
                 }
                 for part in &parts {
                     for c in part.corners() {
-                        prop_assert!(table().signed_distance(&c) > config.clearance);
+                        prop_assert!(table().signed_distance(&c) > config.table_clearance());
                     }
                 }
             }

@@ -78,9 +78,12 @@ impl VisibilityMap {
         })
     }
 
-    /// Whether `q` lies more than `tolerance` behind an observed surface along its ray from the
-    /// viewpoint (the cell it projects into, or a direct neighbor, holds a nearer point).
-    pub fn is_hidden(&self, q: &Point, tolerance: Real) -> bool {
+    /// Whether `q` lies more than `tolerance` and at most `tolerance + depth` behind an observed
+    /// surface along its ray from the viewpoint (the cell it projects into, and a direct
+    /// neighbor, hold such a point): within `depth` of a surface, space the camera did not see is
+    /// likely the inside of the object it saw; much deeper it is as likely the free space behind
+    /// a thin object or an occluder. `depth = ∞` treats every unobserved point as occupied.
+    pub fn is_hidden(&self, q: &Point, tolerance: Real, depth: Real) -> bool {
         let v = q - self.viewpoint;
         let t = v.dot(&self.axes[2]);
         if t <= 0.0 {
@@ -97,7 +100,8 @@ impl VisibilityMap {
             if u < 0 || w < 0 || u as usize >= self.size[0] || w as usize >= self.size[1] {
                 return false;
             }
-            self.nearest[w as usize * self.size[0] + u as usize] + tolerance < range
+            let gap = range - self.nearest[w as usize * self.size[0] + u as usize];
+            gap > tolerance && gap <= tolerance + depth
         };
         nearer(0, 0)
             && [(1, 0), (-1, 0), (0, 1), (0, -1)]
@@ -133,19 +137,19 @@ mod tests {
     #[test]
     fn points_behind_a_surface_are_hidden_and_in_front_are_not() {
         let map = VisibilityMap::new(&wall(), &Point::origin(), DEFAULT_CELL).unwrap();
-        assert!(map.is_hidden(&Point::new(0.0, 0.0, 1.05), 0.005));
-        assert!(!map.is_hidden(&Point::new(0.0, 0.0, 0.95), 0.005));
+        assert!(map.is_hidden(&Point::new(0.0, 0.0, 1.05), 0.005, Real::INFINITY));
+        assert!(!map.is_hidden(&Point::new(0.0, 0.0, 0.95), 0.005, Real::INFINITY));
         // Within the tolerance of the surface: not hidden.
-        assert!(!map.is_hidden(&Point::new(0.0, 0.0, 1.003), 0.005));
+        assert!(!map.is_hidden(&Point::new(0.0, 0.0, 1.003), 0.005, Real::INFINITY));
         // Behind the camera, or outside the observed field: not hidden (nothing is known).
-        assert!(!map.is_hidden(&Point::new(0.0, 0.0, -1.0), 0.005));
-        assert!(!map.is_hidden(&Point::new(0.5, 0.0, 1.5), 0.005));
+        assert!(!map.is_hidden(&Point::new(0.0, 0.0, -1.0), 0.005, Real::INFINITY));
+        assert!(!map.is_hidden(&Point::new(0.5, 0.0, 1.5), 0.005, Real::INFINITY));
     }
 
     #[test]
     fn a_single_stray_point_casts_no_shadow() {
         let map = VisibilityMap::new(&[Point::new(0.0, 0.0, 0.5)], &Point::origin(), DEFAULT_CELL)
             .unwrap();
-        assert!(!map.is_hidden(&Point::new(0.0, 0.0, 0.8), 0.005));
+        assert!(!map.is_hidden(&Point::new(0.0, 0.0, 0.8), 0.005, Real::INFINITY));
     }
 }

@@ -1,14 +1,15 @@
 //! The closing simulation against known shapes (DESIGN.md §7, the paper's §3.1).
 //!
-//! The gripper of [`GripperGeometry`] is placed at the grasp opened to `max_width` (the paper and
-//! GraspNet ignore the predicted width here: the fingers start fully open). If the opened
-//! fingers or the palm intersect the table or an object, the grasp is a collision. Then both
+//! The gripper of [`GripperGeometry`] is placed at the grasp opened to its width plus
+//! [`EvalConfig::opening_margin`] (GraspNet-1Billion's placement; at most `max_width`). If the
+//! opened fingers or the palm intersect the table or an object, the grasp is a collision. Then both
 //! fingers advance towards each other in `step` increments; a finger stops at the last free
 //! position before it would intersect an object, and the other keeps closing until it touches
 //! too or meets the stopped pad. That is the quasi-static model of a self-centring parallel
 //! gripper: the first pad pushes the object along the closing axis without turning it, which
 //! leaves the touched points (the object's extreme points inside the pad's footprint) where they
-//! are, so the contacts are measured on the object in place. A finger that reaches the table, or
+//! are, so the contacts are measured on the object in place: each pad's first contact and the
+//! surface normal there ([`crate::eval::first_contact`]). A finger that reaches the table, or
 //! two objects in one step, while closing is a collision.
 //!
 //! Cost: every object's bounding box is computed once; per grasp only the objects whose box
@@ -16,7 +17,7 @@
 //! finger's. parry's exact tests (SAT for boxes, GJK otherwise) run on what remains.
 
 use crate::error::{Error, Result};
-use crate::eval::contact_normal::contact_normal;
+use crate::eval::first_contact::nearest_line_of_action;
 use crate::eval::stepping::{Side, Touch, close_fingers};
 use crate::eval::verdict::{ClosingOutcome, Contact, EvalConfig, Verdict};
 use crate::grasp::Grasp;
@@ -145,12 +146,17 @@ impl<'a> Evaluator<'a> {
     /// What the gripper opened to `max_width` at `pose` hits, if anything.
     pub fn open_collision(&self, pose: &Pose) -> Result<Option<Obstacle>> {
         let candidates = self.candidates(pose);
-        self.open_hit(pose, &candidates)
+        self.open_hit_at(pose, self.gripper.max_width, &candidates)
     }
 
-    fn open_hit(&self, pose: &Pose, candidates: &[usize]) -> Result<Option<Obstacle>> {
+    fn open_hit_at(
+        &self,
+        pose: &Pose,
+        opening: Real,
+        candidates: &[usize],
+    ) -> Result<Option<Obstacle>> {
         let g = &self.gripper;
-        for (part_pose, cuboid) in g.shapes_at(pose, g.max_width) {
+        for (part_pose, cuboid) in g.shapes_at(pose, opening) {
             match self.touch_box(&part_pose, &cuboid, candidates)? {
                 Touch::Free => {}
                 Touch::Object(label) => return Ok(label.map(Obstacle::Object)),
@@ -166,11 +172,12 @@ impl<'a> Evaluator<'a> {
         let pose = grasp.pose;
         let g = &self.gripper;
         let candidates = self.candidates(&pose);
-        if let Some(hit) = self.open_hit(&pose, &candidates)? {
+        let opening = self.config.opening(grasp.width, g.max_width);
+        if let Some(hit) = self.open_hit_at(&pose, opening, &candidates)? {
             return Ok(ClosingOutcome::Collision(Some(hit)));
         }
         let mut fault = None;
-        let closing = close_fingers(0.5 * g.max_width, self.config.step, |side, x| {
+        let closing = close_fingers(0.5 * opening, self.config.step, |side, x| {
             let (p, c) = finger_at(g, &pose, side, x);
             self.touch_box(&p, &c, &candidates).unwrap_or_else(|e| {
                 fault = Some(e);
@@ -225,13 +232,11 @@ impl<'a> Evaluator<'a> {
         Ok(hit.map_or(Touch::Free, |(l, _)| Touch::Object(Some(l))))
     }
 
-    /// The patch a locked pad touches on object `label`: rays from a grid over the pad face along
-    /// the finger's travel; the hits within `contact_band` of the first give the contact point
-    /// (their centroid: one ray per pad cell weighs the surface by its area projected onto the
-    /// pad). The normal is the separating direction of parry's GJK between the finger and the
-    /// object, which lies in the normal cones of both: the rule of [`contact_normal`], computed
-    /// exactly (face normal on a face, the pad's normal at an edge or vertex). When no ray
-    /// reaches the object (it touches the pad's rim), GJK's closest point is the contact.
+    /// Where a locked pad touches object `label`: rays from a grid over the pad face along the
+    /// finger's travel find the surface it reaches; the first hit is the contact, ties (a face
+    /// parallel to the pad) going to the one nearest the line of action, with the object's
+    /// surface normal there ([`crate::eval::first_contact`]). When no ray reaches the object (it
+    /// touches the pad's rim), GJK's closest point is the contact.
     fn contact(&self, pose: &Pose, side: Side, pad_x: Real, label: Label) -> Contact {
         let object = self
             .objects
@@ -246,7 +251,8 @@ impl<'a> Evaluator<'a> {
         let (z0, z1) = (g.palm_face_z(), g.finger_tip_z);
         let ny = ((2.0 * hy) / self.config.patch_spacing).ceil() as usize + 1;
         let nz = ((z1 - z0) / self.config.patch_spacing).ceil() as usize + 1;
-        let mut hits: Vec<(Real, Point, Vector)> = Vec::new();
+        // (distance along the travel, hit point, outward normal, pad position (y, z))
+        let mut hits: Vec<(Real, Point, Vector, [Real; 2])> = Vec::new();
         for iy in 0..ny {
             let y = -hy + 2.0 * hy * iy as Real / (ny - 1) as Real;
             for iz in 0..nz {
@@ -256,34 +262,34 @@ impl<'a> Evaluator<'a> {
                     object
                         .shape
                         .cast_ray(&object.pose, &Ray::new(origin, dir), reach)
+                    && n.norm() > 0.5
                 {
-                    hits.push((t, origin + dir * t, n));
+                    hits.push((t, origin + dir * t, n, [y, z]));
                 }
             }
         }
         let first = hits.iter().map(|h| h.0).fold(Real::INFINITY, Real::min);
-        let patch: Vec<&(Real, Point, Vector)> = hits
+        let touched = hits
             .iter()
-            .filter(|h| h.0 <= first + self.config.contact_band && h.2.norm() > 0.5)
-            .collect();
+            .filter(|h| h.0 <= first + FIRST_TOUCH_TIE)
+            .map(|h| (h, h.3));
         let (finger_pose, cuboid) = finger_at(g, pose, side, pad_x);
-        let exact = closest_contact(&finger_pose, &cuboid, object, reach);
-        if !patch.is_empty() {
-            let centroid =
-                patch.iter().fold(Vector::zeros(), |s, h| s + h.1.coords) / patch.len() as Real;
-            let towards_pad = UnitVector::new_normalize(-dir);
-            let normal = exact
-                .map(|c| c.normal)
-                .or_else(|| contact_normal(&towards_pad, patch.iter().map(|h| (h.2, 1.0))));
-            if let Some(normal) = normal {
-                return Contact {
-                    point: Point::from(centroid),
-                    normal,
-                    object: Some(label),
-                };
-            }
+        let exact = || closest_contact(&finger_pose, &cuboid, object, reach);
+        if let Some(&(t, point, normal, _)) = nearest_line_of_action(touched) {
+            // A ray starting on the surface (a pad that starts touching) has no outward normal
+            // to give: GJK's separating direction is the normal there.
+            let normal = if t > RAY_ON_SURFACE && normal.dot(&-dir) > 0.0 {
+                UnitVector::new_normalize(normal)
+            } else {
+                exact().map_or(UnitVector::new_normalize(-dir), |c| c.normal)
+            };
+            return Contact {
+                point,
+                normal,
+                object: Some(label),
+            };
         }
-        exact.unwrap_or(Contact {
+        exact().unwrap_or(Contact {
             // Neither rays nor GJK located it (a non-convex shape): the pad center, facing it.
             point: pose * Point::new(pad_x, 0.0, 0.5 * (z0 + z1)),
             normal: UnitVector::new_normalize(-dir),
@@ -291,6 +297,15 @@ impl<'a> Evaluator<'a> {
         })
     }
 }
+
+/// Hits within this distance (m) of the first along the travel are touched at the same instant:
+/// a face parallel to the pad, or tilted by less than a tenth of a closing step across it. On a
+/// curved surface only the tangent point is first: its normal is the pad's, wherever on the pad
+/// it lies.
+const FIRST_TOUCH_TIE: Real = 1e-4;
+
+/// Ray hits nearer than this (m) start on the surface.
+const RAY_ON_SURFACE: Real = 1e-7;
 
 /// The finger of `side` with its pad at `pad_x` (TCP frame): the gripper's finger box at width 0
 /// (pad on the TCP's x = 0) shifted along x.
@@ -381,8 +396,9 @@ mod tests {
         // The pads touch the faces x = ±0.02, whose outward normals face them.
         assert!((left.point.x + 0.02).abs() < 1e-9 && (right.point.x - 0.02).abs() < 1e-9);
         assert!(left.normal.x < -0.999 && right.normal.x > 0.999);
-        // Overlap of the pad (world z ∈ [0.05, 0.095]) with the box (z ≤ 0.08): centered.
-        assert!((left.point.z - 0.065).abs() < 0.002, "{left:?}");
+        // The whole face is touched at once: the contact is its point on the line of action
+        // (the closing axis through the TCP, world z = 0.06).
+        assert!((left.point.z - 0.06).abs() < 1e-9, "{left:?}");
         // Each pad stops less than one step short of its face.
         let w = v.closed_width.unwrap();
         assert!((0.04..=0.042).contains(&w), "width {w}");
@@ -424,6 +440,11 @@ mod tests {
             top_down(0.0, 0.0, 0.03, 0.7),
             top_down(0.012, 0.004, 0.035, -0.3),
         ] {
+            // Opened fully: an off-center grasp must clear the ball.
+            let grasp = Grasp {
+                width: 0.075,
+                ..grasp
+            };
             let v = verdict(&s, &grasp);
             assert_eq!(v.reason, VerdictReason::Ok, "{v:?}");
             assert_eq!(v.quality_mu, Some(0.2), "{v:?}");
@@ -442,11 +463,80 @@ mod tests {
             box_on_table(1, -0.025, 0.0, h),
             box_on_table(2, 0.025, 0.0, h),
         ]);
-        let v = verdict(&s, &top_down(0.0, 0.0, 0.06, 0.0));
+        let grasp = Grasp {
+            width: 0.075,
+            ..top_down(0.0, 0.0, 0.06, 0.0)
+        };
+        let v = verdict(&s, &grasp);
         assert_eq!(v.reason, VerdictReason::DifferentObjects);
         let [l, r] = v.contacts.unwrap();
         assert_eq!((l.object, r.object), (Some(1), Some(2)));
         assert!(v.object.is_none() && !v.success);
+    }
+
+    #[test]
+    fn the_fingers_start_at_the_grasps_width() {
+        // The 4 cm box: a grasp 3 cm wide opens to 4 cm and starts on the faces' line, one
+        // 2 cm wide opens to 3 cm and starts inside the box.
+        let v = verdict(
+            &one_box(),
+            &Grasp {
+                width: 0.02,
+                ..top_down(0.0, 0.0, 0.06, 0.0)
+            },
+        );
+        assert_eq!(v.reason, VerdictReason::Collision, "{v:?}");
+        assert_eq!(v.collided_with, Some(Obstacle::Object(1)));
+        let v = verdict(
+            &one_box(),
+            &Grasp {
+                width: 0.032,
+                ..top_down(0.0, 0.0, 0.06, 0.0)
+            },
+        );
+        assert_eq!(v.reason, VerdictReason::Ok, "{v:?}");
+        // A neighbour 5 mm beyond a finger of the fully opened gripper is no obstacle to a
+        // grasp opened to the box's width plus the margin.
+        let h = Vector::new(0.02, 0.03, 0.04);
+        let s = scene(vec![
+            box_on_table(1, 0.0, 0.0, h),
+            box_on_table(2, 0.0625, 0.0, h),
+        ]);
+        let open = Grasp {
+            width: 0.085,
+            ..top_down(0.0, 0.0, 0.06, 0.0)
+        };
+        assert_eq!(verdict(&s, &open).reason, VerdictReason::Collision);
+        let fitted = Grasp {
+            width: 0.045,
+            ..top_down(0.0, 0.0, 0.06, 0.0)
+        };
+        assert_eq!(verdict(&s, &fitted).reason, VerdictReason::Ok);
+    }
+
+    #[test]
+    fn pads_on_box_edges_get_a_face_normal() {
+        // The box turned 45° about z: the pads close on two vertical edges. Each contact takes
+        // one face's normal, 45° off the line between the contacts, so force closure needs
+        // μ = 1 and fails at 0.8 (the pads' own normal would call it perfectly antipodal).
+        let mut s = scene(vec![box_on_table(
+            1,
+            0.0,
+            0.0,
+            Vector::new(0.02, 0.02, 0.04),
+        )]);
+        s.objects[0].pose.rotation =
+            crate::math::Rotation::from_axis_angle(&Vector::z_axis(), std::f64::consts::FRAC_PI_4);
+        let v = verdict(
+            &s,
+            &Grasp {
+                width: 0.06,
+                ..top_down(0.0, 0.0, 0.06, 0.0)
+            },
+        );
+        assert_eq!(v.reason, VerdictReason::NoForceClosure, "{v:?}");
+        let mu = v.min_mu.unwrap();
+        assert!((mu - 1.0).abs() < 0.05, "{mu}");
     }
 
     #[test]

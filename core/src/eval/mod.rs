@@ -5,8 +5,8 @@
 
 pub mod closing;
 pub mod closing_cloud;
-pub mod contact_normal;
 pub mod evaluate;
+pub mod first_contact;
 pub mod force_closure;
 pub mod ground_truth;
 pub mod metrics;

@@ -137,12 +137,16 @@ fn the_gripper_closes_on_one_wall_of_a_channel() {
     assert!((left.point.x - (a - t)).abs() < 1e-9, "{left:?}");
     assert!((right.point.x - a).abs() < 1e-9, "{right:?}");
     assert!(left.normal.x < -0.999 && right.normal.x > 0.999);
-    // The pads (world z ∈ [0.02, 0.065]) overlap the wall (z ≤ 0.05): centered at 0.035.
-    assert!((left.point.z - 0.035).abs() < 0.002, "{left:?}");
+    // The whole wall face is touched at once: the contact is on the line of action (z = 0.03).
+    assert!((left.point.z - 0.03).abs() < 1e-9, "{left:?}");
     let w = v.closed_width.unwrap();
     assert!((t..=t + 0.002).contains(&w), "width {w}");
-    // Straddling the whole channel puts the opened fingers into both walls.
-    let v = e.evaluate(&top_down(0.0, 0.0, 0.03, 0.0)).unwrap();
+    // Straddling the whole channel fully opened puts the fingers into both walls.
+    let straddle = Grasp {
+        width: 0.075,
+        ..top_down(0.0, 0.0, 0.03, 0.0)
+    };
+    let v = e.evaluate(&straddle).unwrap();
     assert_eq!(v.reason, VerdictReason::Collision);
     assert_eq!(v.collided_with, Some(Obstacle::Object(1)));
     // Lower, the finger tips would reach into the floor.
@@ -235,6 +239,7 @@ fn channel_ground_truth_holds_the_whole_channel_when_it_fits() {
         "{across} grasps across the channel of {}",
         gt.len()
     );
-    // Across one wall, the opened inner finger (4.25 cm in) would hit the other wall.
-    assert!(gt.iter().all(|g| g.grasp.width > t + 1e-6));
+    // Across one wall, the inner finger opens only 1 cm past it (the grasp's width plus the
+    // opening margin) and fits in the 4.8 cm slot: single walls are held too.
+    assert!(gt.iter().any(|g| g.grasp.width < t + 1e-6));
 }

@@ -23,6 +23,11 @@ pub struct EvalConfig {
     /// A flat face gives its whole overlap with the pad, a curved one a cap around the tangent
     /// point, an edge a strip of each face that meets there.
     pub contact_band: Real,
+    /// The fingers start at the grasp's width plus this margin (m), at most the gripper's
+    /// opening: GraspNet-1Billion's evaluation places the gripper at the predicted width, so a
+    /// width narrower than the object is a collision and neighbours beyond the opening do not
+    /// count. A margin of at least the gripper's opening starts fully open (the paper's §3.1).
+    pub opening_margin: Real,
 }
 
 impl Default for EvalConfig {
@@ -32,11 +37,22 @@ impl Default for EvalConfig {
             friction_threshold: 0.8,
             patch_spacing: 0.001,
             contact_band: 0.001,
+            opening_margin: 0.01,
         }
     }
 }
 
 impl EvalConfig {
+    /// The pad separation the closing starts from for a grasp of `width`.
+    pub fn opening(&self, width: Real, max_width: Real) -> Real {
+        let width = if width.is_finite() {
+            width.max(0.0)
+        } else {
+            max_width
+        };
+        (width + self.opening_margin).min(max_width)
+    }
+
     pub fn validate(&self) -> Result<()> {
         // (name, value, lower bound exclusive, upper bound inclusive)
         let fields = [
@@ -52,6 +68,12 @@ impl EvalConfig {
                     format!("must be in ({lo}, {hi}], got {value}"),
                 ));
             }
+        }
+        if !(self.opening_margin.is_finite() && (0.0..=1.0).contains(&self.opening_margin)) {
+            return Err(Error::invalid(
+                "eval.opening_margin",
+                format!("must be in [0, 1], got {}", self.opening_margin),
+            ));
         }
         Ok(())
     }

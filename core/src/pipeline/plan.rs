@@ -184,8 +184,22 @@ impl Pipeline {
         .with_obstacles(&request.obstacles)
         .with_visibility(visibility.as_ref());
         let candidates = match network {
-            Some(net) => self.network_candidates(&mut ctx, net, &view, &objects, &focused)?,
-            None => self.geometric_candidates(&mut ctx, &view, geometry, &focused),
+            Some(net) => {
+                let mut proposals =
+                    self.network_candidates(&mut ctx, net, &view, &objects, &focused)?;
+                proposals.extend(stages::weighted(
+                    self.geometric_candidates(
+                        &mut ctx,
+                        "geometric_proposals",
+                        &view,
+                        geometry,
+                        &focused,
+                    ),
+                    stages::GEOMETRIC_PROPOSAL_WEIGHT,
+                ));
+                proposals
+            }
+            None => self.geometric_candidates(&mut ctx, "candidates", &view, geometry, &focused),
         };
         ctx.check_deadline("candidates")?;
         let generated = candidates.len() + ctx.rejected.total();

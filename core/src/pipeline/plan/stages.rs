@@ -9,7 +9,7 @@ use crate::constraints::visibility::{self, VisibilityMap};
 use crate::error::Result;
 use crate::geometry::Plane;
 use crate::grasp::Grasp;
-use crate::math::{UnitVector, Vector};
+use crate::math::{Real, UnitVector, Vector};
 use crate::network::decode::APPROACH_SPINS;
 use crate::network::{self, NetworkInput, NetworkModel};
 use crate::pipeline::preprocess::{PreprocessInput, Preprocessed, preprocess};
@@ -241,12 +241,13 @@ impl Pipeline {
         }))
     }
 
-    /// The geometric planner's candidates; a functional plan adds the hands whose closing axis
-    /// the task needs, on the focused contacts (or on the scene's when the frame came without
-    /// parts).
+    /// The geometric planner's candidates, timed as `stage`; a functional plan adds the hands
+    /// whose closing axis the task needs, on the focused contacts (or on the scene's when the
+    /// frame came without parts).
     pub(super) fn geometric_candidates(
         &self,
         ctx: &mut PlanContext<'_>,
+        stage: &'static str,
         view: &SceneView<'_>,
         geometry: Option<&TaskGeometry>,
         focused: &Option<Vec<usize>>,
@@ -255,7 +256,7 @@ impl Pipeline {
         let task_constraints = ctx.switches.task_constraints;
         let geometric = self.geometric_config(request);
         let (rng, rejected) = (&mut ctx.rng, &mut ctx.rejected);
-        ctx.timings.measure("candidates", || {
+        ctx.timings.measure(stage, || {
             let mut out = generate_candidates(view, &request.gripper, &geometric, rng, rejected);
             if let (Some(g), true) = (geometry, task_constraints) {
                 let contacts = focused.as_deref().unwrap_or(view.samples());
@@ -279,6 +280,22 @@ impl Pipeline {
             ..self.geometric.clone()
         }
     }
+}
+
+/// The score factor of the geometric sampler's hands among the network planner's proposals.
+/// The network proposes where it has learned to; on objects unlike its training data it misses
+/// graspable parts, and the sampler's hands (scored by the view prior, 0.5 to 1) fill them in,
+/// ranked below the network's confident ones. On the validation set (YCB TRAIN objects) the
+/// union returned 22 grasps per scene instead of 14 and raised precision@10 from 55.5 % to
+/// 58.9 %; factors 0.3 to 0.8 gave 56.5 to 59.3 % (docs/BENCHMARKS.md).
+pub(super) const GEOMETRIC_PROPOSAL_WEIGHT: Real = 0.5;
+
+/// `grasps` with their scores scaled by `weight`.
+pub(super) fn weighted(mut grasps: Vec<Grasp>, weight: Real) -> Vec<Grasp> {
+    for g in &mut grasps {
+        g.score *= weight;
+    }
+    grasps
 }
 
 /// For a functional task with a registered part (and the task constraints and focus sampling
@@ -356,6 +373,8 @@ fn unchecked(grasp: &Grasp) -> Accepted {
     };
     Accepted {
         grasp: *grasp,
+        // Not measured: no contacts were computed.
+        friction: 0.0,
         quality: 1.0,
         score: grasp.score.clamp(0.0, 1.0),
         contacts: [contact; 2],
