@@ -248,6 +248,7 @@ mod tests {
             quality: score,
             score,
             contacts: [contact; 2],
+            span: (0.0, 0.0),
         }
     }
 

@@ -131,10 +131,12 @@ pub struct Accepted {
     pub score: Real,
     /// Left pad (x = −w/2), right pad (x = +w/2).
     pub contacts: [Contact; 2],
+    /// x (TCP frame) of the outermost observed points between the pads, left and right.
+    pub span: (Real, Real),
 }
 
-/// Checks one grasp as [`filter`] does (lifted off the table where that clears it, refined when
-/// accepted); queries the index for the points around the gripper.
+/// Checks one grasp as [`filter`] does (lifted off the table where that clears it); queries the
+/// index for the points around the gripper.
 pub fn check(
     view: &SceneView,
     gripper: &GripperGeometry,
@@ -146,7 +148,6 @@ pub fn check(
     let neighbors = view.index().within(&(grasp.pose * center), radius);
     clear_of_table_and_obstacles(view, gripper, config, &grasp)?;
     check_points(view, gripper, config, &grasp, &neighbors)
-        .map(|checked| refine(view, gripper, config, checked))
 }
 
 /// Checks every candidate, counts the rejected ones by reason and returns the accepted ones in
@@ -224,7 +225,6 @@ fn chunk_verdicts(
             }
             let neighbors = cache.as_ref().map_or(&[][..], |(_, n)| n.as_slice());
             check_points(view, gripper, config, grasp, neighbors)
-                .map(|checked| refine(view, gripper, config, checked))
         });
         out.push(verdict);
     }
@@ -300,7 +300,7 @@ pub fn check_near(
     neighbors: &[Neighbor],
 ) -> Result<Accepted, RejectReason> {
     clear_of_table_and_obstacles(view, gripper, config, grasp)?;
-    check_points(view, gripper, config, grasp, neighbors).map(|c| c.accepted)
+    check_points(view, gripper, config, grasp, neighbors)
 }
 
 /// Checks (b) and (c): every part corner more than ε above the table, every part more than ε
@@ -337,14 +337,6 @@ fn clear_of_table_and_obstacles(
     Ok(())
 }
 
-/// An accepted grasp with the extent (x in its TCP frame) of the observed points its pads close
-/// on.
-#[derive(Debug, Clone, Copy)]
-struct Checked {
-    accepted: Accepted,
-    span: (Real, Real),
-}
-
 /// The checks on the observed points: (a), (d), (e), (f), (g) and the quality.
 fn check_points(
     view: &SceneView,
@@ -352,11 +344,11 @@ fn check_points(
     config: &SceneConfig,
     grasp: &Grasp,
     neighbors: &[Neighbor],
-) -> Result<Checked, RejectReason> {
-    let checked = check_observed_points(view, gripper, config, grasp, neighbors)?;
-    let hidden = checked.accepted.contacts.map(|c| !c.observed);
+) -> Result<Accepted, RejectReason> {
+    let accepted = check_observed_points(view, gripper, config, grasp, neighbors)?;
+    let hidden = accepted.contacts.map(|c| !c.observed);
     if hidden == [false, false] {
-        return Ok(checked);
+        return Ok(accepted);
     }
     // The far side of a curved object bulges past its silhouette where the camera cannot see it
     // (a cylinder seen at an angle is widest behind its visible outline), so each finger on a
@@ -422,42 +414,41 @@ const HIDDEN_MAX_SIGHT_COS: Real = 0.5;
 /// neighborhood; the refined grasp replaces the original only if it passes and needs no more
 /// friction. A loose width lets the opened fingers reach neighbours and hides how wide the
 /// object is; an axis a few degrees off the normals is the commonest force-closure failure.
-fn refine(
+/// It costs two neighborhood queries and checks, so the planner runs it on the grasps it is
+/// about to return, in rank order, not on every accepted candidate.
+pub fn refine(
     view: &SceneView,
     gripper: &GripperGeometry,
     config: &SceneConfig,
-    checked: Checked,
+    original: Accepted,
 ) -> Accepted {
-    let original = checked.accepted;
-    let check = |grasp: &Grasp| -> Option<Checked> {
+    let check = |grasp: &Grasp| -> Option<Accepted> {
         let (center, radius) = gripper.bounding_ball(config.clearance);
         let neighbors = view.index().within(&(grasp.pose * center), radius);
         clear_of_table_and_obstacles(view, gripper, config, grasp).ok()?;
         check_points(view, gripper, config, grasp, &neighbors).ok()
     };
-    let aligned = aligned_pose(&original);
-    let settled = match aligned.and_then(|pose| {
+    let aligned = aligned_pose(&original).and_then(|pose| {
         check(&Grasp {
             pose,
             ..original.grasp
         })
-    }) {
-        Some(c) if c.accepted.friction <= original.friction => c,
-        _ => checked,
+    });
+    let settled = match aligned {
+        Some(a) if a.friction <= original.friction => a,
+        _ => original,
     };
     let (lo, hi) = settled.span;
-    let pose = settled.accepted.grasp.pose;
+    let pose = settled.grasp.pose;
     let shift = pose.rotation * Vector::x() * (0.5 * (lo + hi));
     let tight = Grasp {
         pose: Pose::from_parts((pose.translation.vector + shift).into(), pose.rotation),
         width: (hi - lo + 2.0 * WIDTH_MARGIN).min(gripper.max_width),
-        ..settled.accepted.grasp
+        ..settled.grasp
     };
     match check(&tight) {
-        Some(c) if c.accepted.friction <= settled.accepted.friction + FRICTION_TOLERANCE => {
-            c.accepted
-        }
-        _ => settled.accepted,
+        Some(a) if a.friction <= settled.friction + FRICTION_TOLERANCE => a,
+        _ => settled,
     }
 }
 
@@ -522,7 +513,7 @@ fn check_observed_points(
     config: &SceneConfig,
     grasp: &Grasp,
     neighbors: &[Neighbor],
-) -> Result<Checked, RejectReason> {
+) -> Result<Accepted, RejectReason> {
     let width = gripper.clamp_width(grasp.width);
     let region = closing_region(view, gripper, config, grasp, width, neighbors)?;
     let (x_min, x_max) = width_run(gripper, config, &region)?;
@@ -547,14 +538,12 @@ fn check_observed_points(
         0.5 * (x_min + x_max),
         width,
     );
-    Ok(Checked {
-        accepted: Accepted {
-            grasp: *grasp,
-            friction,
-            quality,
-            score: (grasp.score.clamp(0.0, 1.0) * quality).clamp(0.0, 1.0),
-            contacts: [left, right],
-        },
+    Ok(Accepted {
+        grasp: *grasp,
+        friction,
+        quality,
+        score: (grasp.score.clamp(0.0, 1.0) * quality).clamp(0.0, 1.0),
+        contacts: [left, right],
         span: (x_min, x_max),
     })
 }

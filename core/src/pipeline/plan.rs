@@ -191,6 +191,7 @@ impl Pipeline {
                     self.geometric_candidates(
                         &mut ctx,
                         "geometric_proposals",
+                        stages::GEOMETRIC_PROPOSAL_CONTACTS,
                         &view,
                         geometry,
                         &focused,
@@ -199,14 +200,21 @@ impl Pipeline {
                 ));
                 proposals
             }
-            None => self.geometric_candidates(&mut ctx, "candidates", &view, geometry, &focused),
+            None => self.geometric_candidates(
+                &mut ctx,
+                "candidates",
+                self.geometric.max_contacts,
+                &view,
+                geometry,
+                &focused,
+            ),
         };
         ctx.check_deadline("candidates")?;
         let generated = candidates.len() + ctx.rejected.total();
         let accepted = stages::scene_filter(&mut ctx, &view, &candidates);
         ctx.check_deadline("scene filter")?;
         let accepted = stages::task_filter(&mut ctx, geometry, accepted);
-        let ranked = stages::rank(&mut ctx, accepted)?;
+        let ranked = stages::rank(&mut ctx, &view, accepted)?;
         ctx.check_deadline("ranking")?;
         Ok(ctx.respond(response, ranked, geometry, generated))
     }

@@ -241,20 +241,25 @@ impl Pipeline {
         }))
     }
 
-    /// The geometric planner's candidates, timed as `stage`; a functional plan adds the hands
+    /// The geometric planner's candidates on at most `max_contacts` of the samples, timed as
+    /// `stage`; a functional plan adds the hands
     /// whose closing axis the task needs, on the focused contacts (or on the scene's when the
     /// frame came without parts).
     pub(super) fn geometric_candidates(
         &self,
         ctx: &mut PlanContext<'_>,
         stage: &'static str,
+        max_contacts: usize,
         view: &SceneView<'_>,
         geometry: Option<&TaskGeometry>,
         focused: &Option<Vec<usize>>,
     ) -> Vec<Grasp> {
         let request = ctx.request;
         let task_constraints = ctx.switches.task_constraints;
-        let geometric = self.geometric_config(request);
+        let geometric = GeometricConfig {
+            max_contacts,
+            ..self.geometric_config(request)
+        };
         let (rng, rejected) = (&mut ctx.rng, &mut ctx.rejected);
         ctx.timings.measure(stage, || {
             let mut out = generate_candidates(view, &request.gripper, &geometric, rng, rejected);
@@ -289,6 +294,10 @@ impl Pipeline {
 /// union returned 22 grasps per scene instead of 14 and raised precision@10 from 55.5 % to
 /// 58.9 %; factors 0.3 to 0.8 gave 56.5 to 59.3 % (docs/BENCHMARKS.md).
 pub(super) const GEOMETRIC_PROPOSAL_WEIGHT: Real = 0.5;
+
+/// How many of the samples the network planner's geometric proposals start from: a quarter of
+/// the default 1024, which keeps the proposals' cost near the network's own candidates'.
+pub(super) const GEOMETRIC_PROPOSAL_CONTACTS: usize = 512;
 
 /// `grasps` with their scores scaled by `weight`.
 pub(super) fn weighted(mut grasps: Vec<Grasp>, weight: Real) -> Vec<Grasp> {
@@ -340,10 +349,7 @@ pub(super) fn scene_filter(
         return candidates.iter().map(unchecked).collect();
     }
     let request = ctx.request;
-    let config = SceneConfig {
-        clearance: request.clearance,
-        ..SceneConfig::default()
-    };
+    let config = scene_config(request);
     let (rejected, log) = (&mut ctx.rejected, &mut ctx.log);
     ctx.timings.measure("scene_filter", || {
         let verdicts = scene::verdicts(view, &request.gripper, &config, candidates);
@@ -359,6 +365,14 @@ pub(super) fn scene_filter(
         }
         accepted
     })
+}
+
+/// The scene constraints' configuration for a request: its clearance, defaults otherwise.
+fn scene_config(request: &PlanRequest) -> SceneConfig {
+    SceneConfig {
+        clearance: request.clearance,
+        ..SceneConfig::default()
+    }
 }
 
 /// The contacts of a candidate the scene filter did not check: none computed (`points: 0`),
@@ -378,6 +392,7 @@ fn unchecked(grasp: &Grasp) -> Accepted {
         quality: 1.0,
         score: grasp.score.clamp(0.0, 1.0),
         contacts: [contact; 2],
+        span: (0.0, 0.0),
     }
 }
 
@@ -400,12 +415,19 @@ pub(super) fn task_filter(
     }
 }
 
-/// Ranking and non-maximum suppression, then the top k with the robot check run lazily in rank
-/// order ([`crate::ranking::Suppressed::select`]), each timed as its own stage. Energy breaks near-ties when the
-/// request prefers low energy.
-pub(super) fn rank(ctx: &mut PlanContext<'_>, accepted: Vec<Accepted>) -> Result<Vec<Ranked>> {
+/// Ranking and non-maximum suppression, then the top k, each refined on the observed points
+/// ([`scene::refine`]) and checked by the robot lazily in rank order
+/// ([`crate::ranking::Suppressed::select`]; the stage `robot` times both). Energy breaks
+/// near-ties when the request prefers low energy.
+pub(super) fn rank(
+    ctx: &mut PlanContext<'_>,
+    view: &SceneView<'_>,
+    accepted: Vec<Accepted>,
+) -> Result<Vec<Ranked>> {
     let request = ctx.request;
     let robot_on = ctx.switches.robot;
+    let refine_on = ctx.switches.scene_constraints;
+    let scene_config = scene_config(request);
     let arm = request.robot.model();
     let config = RankingConfig {
         max_grasps: request.max_grasps,
@@ -423,11 +445,16 @@ pub(super) fn rank(ctx: &mut PlanContext<'_>, accepted: Vec<Accepted>) -> Result
             rejected,
             RejectReason::Unreachable,
             |a| {
+                let refined = if refine_on {
+                    scene::refine(view, &request.gripper, &scene_config, *a)
+                } else {
+                    *a
+                };
                 if !robot_on {
-                    return Some(Ok(None));
+                    return Some(Ok((refined, None)));
                 }
-                match plan_grasp(&request.robot, &arm, &a.grasp.pose) {
-                    Ok(plan) => plan.map(|p| Ok(Some(p))),
+                match plan_grasp(&request.robot, &arm, &refined.grasp.pose) {
+                    Ok(plan) => plan.map(|p| Ok((refined, Some(p)))),
                     Err(e) => Some(Err(e)),
                 }
             },
@@ -435,7 +462,7 @@ pub(super) fn rank(ctx: &mut PlanContext<'_>, accepted: Vec<Accepted>) -> Result
     });
     let mut ranked = selected
         .into_iter()
-        .map(|(a, robot)| robot.map(|r| (a, r)))
+        .map(|(_, refined)| refined)
         .collect::<Result<Vec<Ranked>>>()?;
     if request.prefer_low_energy {
         prefer_low_energy(
