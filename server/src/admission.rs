@@ -134,19 +134,30 @@ impl Admission {
 mod tests {
     use super::*;
 
+    /// A caller admitted by `deadline`, spawned, once it holds a place: `in_system` places are
+    /// then taken.
+    async fn queue_behind(
+        admission: &Arc<Admission>,
+        deadline: Instant,
+        in_system: usize,
+    ) -> tokio::task::JoinHandle<Result<(), ServiceError>> {
+        let waiter = tokio::spawn({
+            let admission = Arc::clone(admission);
+            async move { admission.admit(deadline).await.map(drop) }
+        });
+        while admission.in_system() < in_system {
+            tokio::task::yield_now().await;
+        }
+        waiter
+    }
+
     #[tokio::test]
     async fn a_full_server_queues_up_to_its_limit_then_refuses_with_a_retry_hint() {
         let admission = Arc::new(Admission::new(1, 1, Duration::from_secs(5)));
         let far = Instant::now() + Duration::from_secs(10);
         let running = admission.admit(far).await.unwrap();
         // The second waits in the queue ...
-        let queued = tokio::spawn({
-            let admission = Arc::clone(&admission);
-            async move { admission.admit(far).await.map(drop) }
-        });
-        while admission.in_system() < 2 {
-            tokio::task::yield_now().await;
-        }
+        let queued = queue_behind(&admission, far, 2).await;
         // ... the third finds the queue full and is refused at once.
         let refused = admission.admit(far).await.unwrap_err();
         assert_eq!(refused.kind(), ErrorKind::Overloaded);
@@ -181,13 +192,7 @@ mod tests {
         let admission = Arc::new(Admission::new(1, 1, Duration::from_secs(5)));
         let far = Instant::now() + Duration::from_secs(10);
         let first = admission.admit(far).await.unwrap();
-        let waiter = tokio::spawn({
-            let admission = Arc::clone(&admission);
-            async move { admission.admit(far).await.map(drop) }
-        });
-        while admission.in_system() < 2 {
-            tokio::task::yield_now().await;
-        }
+        let waiter = queue_behind(&admission, far, 2).await;
         drop(first);
         // The waiter holds the slot now but may not have been polled; the next caller queues.
         let next = tokio::spawn({

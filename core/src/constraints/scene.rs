@@ -13,9 +13,9 @@
 //! antipodal.
 
 use crate::cloud::index::Neighbor;
-use crate::eval::closing_cloud::NORMAL_RADIUS;
-use crate::eval::first_contact::nearest_line_of_action;
-use crate::geometry::OrientedBox;
+use crate::eval::first_contact::{nearest_line_of_action, within_normal_radius};
+use crate::eval::force_closure;
+use crate::geometry::{OrientedBox, Plane};
 use crate::grasp::Grasp;
 use crate::gripper::{GripperGeometry, PointClass, box_distance, grow_run};
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
@@ -105,10 +105,11 @@ impl Default for SceneConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
     pub point: Point,
-    /// Mean unit normal of the patch's points within [`NORMAL_RADIUS`] of `point` (on the pad),
-    /// facing the pad.
+    /// Mean unit normal of the patch's points within
+    /// [`crate::eval::first_contact::NORMAL_RADIUS`] of `point` (on the pad), facing the pad.
     pub normal: UnitVector,
-    /// Angle (rad) between the normal and the direction towards the pad.
+    /// Angle (rad) between the inward normal and the line to the other pad's contact: what the
+    /// friction cone must hold.
     pub cone_angle: Real,
     /// Observed points in the patch.
     pub points: usize,
@@ -144,10 +145,19 @@ pub fn check(
     grasp: &Grasp,
 ) -> Result<Accepted, RejectReason> {
     let grasp = lift_off_table(view, gripper, config, grasp).unwrap_or(*grasp);
+    check_queried(view, gripper, config, &grasp)
+}
+
+/// [`check_near`] on the points the index holds around the gripper at `grasp`.
+fn check_queried(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &SceneConfig,
+    grasp: &Grasp,
+) -> Result<Accepted, RejectReason> {
     let (center, radius) = gripper.bounding_ball(config.clearance);
     let neighbors = view.index().within(&(grasp.pose * center), radius);
-    clear_of_table_and_obstacles(view, gripper, config, &grasp)?;
-    check_points(view, gripper, config, &grasp, &neighbors)
+    check_near(view, gripper, config, grasp, &neighbors)
 }
 
 /// Checks every candidate, counts the rejected ones by reason and returns the accepted ones in
@@ -206,14 +216,8 @@ fn chunk_verdicts(
     let mut cache: Option<(Point, Vec<Neighbor>)> = None;
     let mut out = Vec::with_capacity(candidates.len());
     for grasp in candidates {
-        let lifted;
-        let grasp = match lift_off_table(view, gripper, config, grasp) {
-            Some(g) => {
-                lifted = g;
-                &lifted
-            }
-            None => grasp,
-        };
+        let lifted = lift_off_table(view, gripper, config, grasp);
+        let grasp = lifted.as_ref().unwrap_or(grasp);
         let verdict = clear_of_table_and_obstacles(view, gripper, config, grasp).and_then(|()| {
             let c = grasp.pose * center;
             let fresh = match &cache {
@@ -244,12 +248,7 @@ fn lift_off_table(
     grasp: &Grasp,
 ) -> Option<Grasp> {
     let table = view.table.as_ref()?;
-    let lowest = gripper
-        .parts_at(&grasp.pose, grasp.width)
-        .iter()
-        .flat_map(|b| b.corners())
-        .map(|c| table.signed_distance(&c))
-        .fold(Real::INFINITY, Real::min);
+    let lowest = lowest_corner(table, &gripper.parts_at(&grasp.pose, grasp.width));
     let clearance = config.table_clearance();
     if lowest > clearance {
         return None;
@@ -267,6 +266,15 @@ fn lift_off_table(
         ),
         ..*grasp
     })
+}
+
+/// The height above `table` of the lowest corner of the gripper's `parts`.
+fn lowest_corner(table: &Plane, parts: &[OrientedBox; 3]) -> Real {
+    parts
+        .iter()
+        .flat_map(|b| b.corners())
+        .map(|c| table.signed_distance(&c))
+        .fold(Real::INFINITY, Real::min)
 }
 
 /// Farthest (m) a candidate is moved back to clear the table: 1.5 cm keeps a contact seated
@@ -313,14 +321,10 @@ fn clear_of_table_and_obstacles(
 ) -> Result<(), RejectReason> {
     let eps = config.clearance;
     let parts = gripper.parts_at(&grasp.pose, grasp.width);
-    if let Some(table) = &view.table {
-        let low = parts
-            .iter()
-            .flat_map(|b| b.corners())
-            .any(|c| table.signed_distance(&c) <= config.table_clearance());
-        if low {
-            return Err(RejectReason::CollisionTable);
-        }
+    if let Some(table) = &view.table
+        && lowest_corner(table, &parts) <= config.table_clearance()
+    {
+        return Err(RejectReason::CollisionTable);
     }
     if view.obstacles.iter().any(|o| near_box(&parts, o, eps)) {
         return Err(RejectReason::CollisionObstacle);
@@ -422,12 +426,7 @@ pub fn refine(
     config: &SceneConfig,
     original: Accepted,
 ) -> Accepted {
-    let check = |grasp: &Grasp| -> Option<Accepted> {
-        let (center, radius) = gripper.bounding_ball(config.clearance);
-        let neighbors = view.index().within(&(grasp.pose * center), radius);
-        clear_of_table_and_obstacles(view, gripper, config, grasp).ok()?;
-        check_points(view, gripper, config, grasp, &neighbors).ok()
-    };
+    let check = |grasp: &Grasp| check_queried(view, gripper, config, grasp).ok();
     let aligned = aligned_pose(&original).and_then(|pose| {
         check(&Grasp {
             pose,
@@ -522,7 +521,11 @@ fn check_observed_points(
     let (mut right, right_len) = pad_contact(view, config, &region, pad_axis, x_max)?;
     // (g) on the line between the contacts, which is what force closure tests (Nguyen 1988):
     // a pad axis inside both cones says nothing when the contacts are offset along the pads.
-    let [cone_left, cone_right] = line_cone_angles(&left, &right);
+    let [cone_left, cone_right] = force_closure::cone_angles_between(
+        [left.point, right.point],
+        [left.normal.into_inner(), right.normal.into_inner()],
+    )
+    .unwrap_or([std::f64::consts::FRAC_PI_2; 2]);
     left.cone_angle = cone_left;
     right.cone_angle = cone_right;
     let cone_limit = config.line_friction.max(0.0).atan();
@@ -546,22 +549,6 @@ fn check_observed_points(
         contacts: [left, right],
         span: (x_min, x_max),
     })
-}
-
-/// The angle between each contact's inward normal and the line to the other contact (left,
-/// right); a right angle when the contacts coincide.
-fn line_cone_angles(left: &Contact, right: &Contact) -> [Real; 2] {
-    let line = right.point - left.point;
-    let Some(u) = line.try_normalize(1e-9) else {
-        return [std::f64::consts::FRAC_PI_2; 2];
-    };
-    // Contact normals face their pads: the inward normal of the left contact is −normal.
-    let angle =
-        |inward: Vector, towards: Vector| inward.cross(&towards).norm().atan2(inward.dot(&towards));
-    [
-        angle(-left.normal.into_inner(), u),
-        angle(-right.normal.into_inner(), -u),
-    ]
 }
 
 /// Sorts the neighbors into the closing region, the fingers' footprint and the finger-side
@@ -653,8 +640,10 @@ fn width_run(
 
 /// The contact of the pad on `pad_axis` (the direction from the contact towards the pad), whose
 /// patch is the closing points within the contact band of `edge`, and the patch's extent along
-/// the finger (z). Checks (f) n·s > 0 and (g) the friction cone on the patch's mean normal (one
-/// noisy normal does not veto a grasp), unless the patch is a silhouette ([`is_silhouette`]).
+/// the finger (z). Checks (f) n·s > 0 and the friction cone about the pad's axis on the mean
+/// normal near the contact (one noisy normal does not veto a grasp), unless the patch is a
+/// silhouette ([`is_silhouette`]). The contact's cone angle is its normal's angle to the pad's
+/// axis; [`check_observed_points`] replaces it with the angle to the line between the contacts.
 fn pad_contact(
     view: &SceneView,
     config: &SceneConfig,
@@ -681,7 +670,7 @@ fn pad_contact(
     let point = points[first_index];
     let sum_n = patch
         .iter()
-        .filter(|(p, _)| (p.y - first.y).powi(2) + (p.z - first.z).powi(2) <= NORMAL_RADIUS.powi(2))
+        .filter(|(p, _)| within_normal_radius([first.y, first.z], [p.y, p.z]))
         .fold(Vector::zeros(), |sum, (_, i)| sum + normals[*i]);
     let normal = UnitVector::try_new(sum_n, 1e-9);
     let observed = match normal {
@@ -710,11 +699,11 @@ fn pad_contact(
             if !is_silhouette(view, &point, &pad_axis, facing) {
                 return Err(reason);
             }
-            // Held at the silhouette, with half the friction-cone margin assumed.
+            // Held at the silhouette: the normal assumed is the pad's axis.
             Contact {
                 point,
                 normal: UnitVector::new_normalize(pad_axis),
-                cone_angle: 0.5 * config.friction.max(0.0).atan(),
+                cone_angle: 0.0,
                 points: count,
                 observed: false,
             }

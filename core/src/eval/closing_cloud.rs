@@ -8,7 +8,7 @@
 //! [`EvalConfig::opening_margin`], as in the shape variant. A pad touches the points within
 //! `contact_band` of the first point it reaches; its contact is the one nearest the line of
 //! action ([`crate::eval::first_contact`]), and the normal there is the mean of the touched
-//! points' normals within [`NORMAL_RADIUS`] of it (one estimated normal is too noisy to decide
+//! points' normals within [`crate::eval::first_contact::NORMAL_RADIUS`] of it (one estimated normal is too noisy to decide
 //! force closure alone); normals are turned to face the pad (estimated normals carry no
 //! reliable outward sign; the surface a pad touches faces it).
 //! With per-point labels the touched object is the patch's majority label, and a finger reaching
@@ -19,7 +19,7 @@ use crate::cloud::PointCloud;
 use crate::cloud::index::PointIndex;
 use crate::error::{Error, Result};
 use crate::eval::closing::{check_pose, finger_at};
-use crate::eval::first_contact::nearest_line_of_action;
+use crate::eval::first_contact::{nearest_line_of_action, within_normal_radius};
 use crate::eval::stepping::{Side, Touch, close_fingers};
 use crate::eval::verdict::{ClosingOutcome, Contact, EvalConfig, Verdict};
 use crate::geometry::{OrientedBox, Plane};
@@ -219,9 +219,7 @@ impl<'a> CloudEvaluator<'a> {
         let facing = |n: Vector| if n.dot(&towards_pad) < 0.0 { -n } else { n };
         let first = nearest_line_of_action(patch.iter().map(|l| (l, [l.p.y, l.p.z])))
             .expect("a touched pad has a patch");
-        let near_first = |l: &&Local| {
-            (l.p.y - first.p.y).powi(2) + (l.p.z - first.p.z).powi(2) <= NORMAL_RADIUS.powi(2)
-        };
+        let near_first = |l: &&Local| within_normal_radius([first.p.y, first.p.z], [l.p.y, l.p.z]);
         let normal = patch
             .iter()
             .filter(near_first)
@@ -236,10 +234,6 @@ impl<'a> CloudEvaluator<'a> {
         }
     }
 }
-
-/// Radius (m) on the pad around the contact whose touched points' normals give its normal:
-/// about a 3 mm voxel of the dense cloud, so a few estimated normals are averaged.
-pub const NORMAL_RADIUS: Real = 0.003;
 
 /// The run of `sorted` (ascending x) with x in [lo, hi].
 fn slice_between(sorted: &[Local], lo: Real, hi: Real) -> &[Local] {

@@ -27,6 +27,16 @@ pub fn nearest_line_of_action<T>(touched: impl IntoIterator<Item = (T, [Real; 2]
         .map(|(sample, _)| sample)
 }
 
+/// Radius (m) on the pad around a contact in an observed cloud whose touched points' normals
+/// give its normal: about a 3 mm voxel of the dense cloud, so a few estimated normals are
+/// averaged (one is too noisy to decide force closure alone).
+pub const NORMAL_RADIUS: Real = 0.003;
+
+/// Whether two pad positions (y, z in the TCP frame) lie within [`NORMAL_RADIUS`] of each other.
+pub fn within_normal_radius([y0, z0]: [Real; 2], [y1, z1]: [Real; 2]) -> bool {
+    (y1 - y0).powi(2) + (z1 - z0).powi(2) <= NORMAL_RADIUS.powi(2)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

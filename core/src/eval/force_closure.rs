@@ -8,7 +8,7 @@
 //! holds the grasp's quality (lower is better).
 
 use crate::eval::verdict::Contact;
-use crate::math::{Real, Vector};
+use crate::math::{Point, Real, Vector};
 
 /// The friction coefficients of GraspNet-1Billion's evaluation, ascending.
 pub const FRICTION_LEVELS: [Real; 6] = [0.2, 0.4, 0.6, 0.8, 1.0, 1.2];
@@ -28,15 +28,25 @@ fn angle(a: &Vector, b: &Vector) -> Real {
 /// For each contact, the angle between its inward normal and the direction to the other contact;
 /// `None` when the contacts coincide.
 pub fn cone_angles(contacts: &[Contact; 2]) -> Option<[Real; 2]> {
-    let d = contacts[1].point - contacts[0].point;
+    cone_angles_between(
+        [contacts[0].point, contacts[1].point],
+        [
+            contacts[0].normal.into_inner(),
+            contacts[1].normal.into_inner(),
+        ],
+    )
+}
+
+/// [`cone_angles`] of two contact points with their outward unit normals (each facing its pad),
+/// for callers with their own contact type (the planner's scene filter).
+pub fn cone_angles_between(points: [Point; 2], normals: [Vector; 2]) -> Option<[Real; 2]> {
+    let d = points[1] - points[0];
     let len = d.norm();
     if len.is_nan() || len <= MIN_SEPARATION {
         return None;
     }
     let u = d / len;
-    let inward0 = -contacts[0].normal.into_inner();
-    let inward1 = -contacts[1].normal.into_inner();
-    Some([angle(&inward0, &u), angle(&inward1, &-u)])
+    Some([angle(&-normals[0], &u), angle(&-normals[1], &-u)])
 }
 
 /// The smallest friction coefficient at which the pair is force closure: tan of the larger cone

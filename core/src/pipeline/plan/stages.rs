@@ -242,9 +242,8 @@ impl Pipeline {
     }
 
     /// The geometric planner's candidates on at most `max_contacts` of the samples, timed as
-    /// `stage`; a functional plan adds the hands
-    /// whose closing axis the task needs, on the focused contacts (or on the scene's when the
-    /// frame came without parts).
+    /// `stage`; a functional plan adds the hands whose closing axis the task needs, on the
+    /// focused contacts (or on the scene's when the frame came without parts).
     pub(super) fn geometric_candidates(
         &self,
         ctx: &mut PlanContext<'_>,
@@ -290,13 +289,15 @@ impl Pipeline {
 /// The score factor of the geometric sampler's hands among the network planner's proposals.
 /// The network proposes where it has learned to; on objects unlike its training data it misses
 /// graspable parts, and the sampler's hands (scored by the view prior, 0.5 to 1) fill them in,
-/// ranked below the network's confident ones. On the validation set (YCB TRAIN objects) the
-/// union returned 22 grasps per scene instead of 14 and raised precision@10 from 55.5 % to
-/// 58.9 %; factors 0.3 to 0.8 gave 56.5 to 59.3 % (docs/BENCHMARKS.md).
+/// ranked below the network's confident ones. On the validation set (YCB TRAIN objects, the
+/// proposals then from all 1024 samples) the union returned 22 grasps per scene instead of 14
+/// and raised precision@10 from 55.5 % to 58.9 %; factors 0.3 to 0.8 gave 56.5 to 59.3 %
+/// (docs/BENCHMARKS.md).
 pub(super) const GEOMETRIC_PROPOSAL_WEIGHT: Real = 0.5;
 
-/// How many of the samples the network planner's geometric proposals start from: a quarter of
-/// the default 1024, which keeps the proposals' cost near the network's own candidates'.
+/// How many of the samples the network planner's geometric proposals start from: half the
+/// default 1024. On the validation set 1024 gave precision@10 61.5 % against 59.5 %, at a REST
+/// p50 of 184 ms against 152 ms on the shipped example (docs/BENCHMARKS.md).
 pub(super) const GEOMETRIC_PROPOSAL_CONTACTS: usize = 512;
 
 /// `grasps` with their scores scaled by `weight`.
