@@ -1063,7 +1063,9 @@ components:
           type:
           - string
           - 'null'
-          description: '`network` (default) or `geometric`.'
+          description: |-
+            `auto` (default: the network for `pick`, the geometric planner for a functional task),
+            `network` or `geometric`.
         prefer_low_energy:
           type:
           - boolean

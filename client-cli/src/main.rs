@@ -120,7 +120,7 @@ pub struct PlanArgs {
     /// pick, door_handle, kettle_handle, drawer_pull or custom.
     #[arg(long)]
     pub task: Option<String>,
-    /// network or geometric.
+    /// auto (the server chooses), network or geometric.
     #[arg(long)]
     pub planner: Option<String>,
     #[arg(long)]

@@ -21,6 +21,9 @@ crate::named_enum! {
         /// The palm would sit in space the camera could not see, behind an observed surface (likely
         /// inside the unobserved back of an object).
         CollisionHidden = "collision_hidden",
+        /// The palm would enter a registered object model (its geometry stands in for the
+        /// unobserved space the model hides).
+        CollisionModel = "collision_model",
         /// No observed point between the pads.
         NoContact = "no_contact",
         /// The points between the pads are wider than the gripper opens.

@@ -4,6 +4,7 @@
 
 use crate::cloud::PointCloud;
 use crate::cloud::index::PointIndex;
+use crate::constraints::known::KnownObject;
 use crate::constraints::visibility::VisibilityMap;
 use crate::error::{Error, Result};
 use crate::geometry::{OrientedBox, Plane};
@@ -38,6 +39,8 @@ pub struct SceneView<'a> {
     pub viewpoint: Point,
     /// Free space as seen from the viewpoint; without it, hidden space is not checked.
     pub visibility: Option<&'a VisibilityMap>,
+    /// A registered object whose geometry stands in for the unobserved space it explains.
+    pub known: Option<&'a KnownObject>,
 }
 
 impl<'a> SceneView<'a> {
@@ -77,6 +80,7 @@ impl<'a> SceneView<'a> {
             obstacles: &[],
             viewpoint,
             visibility: None,
+            known: None,
         })
     }
 
@@ -90,6 +94,10 @@ impl<'a> SceneView<'a> {
 
     pub fn with_visibility(self, visibility: Option<&'a VisibilityMap>) -> Self {
         Self { visibility, ..self }
+    }
+
+    pub fn with_known(self, known: Option<&'a KnownObject>) -> Self {
+        Self { known, ..self }
     }
 
     pub fn cloud(&self) -> &'a PointCloud {

@@ -102,7 +102,8 @@ impl TaskRuns {
 fn pipeline_for(planner: PlannerKind, model: &std::path::Path) -> Result<Pipeline, String> {
     match planner {
         PlannerKind::Geometric => Ok(Pipeline::default()),
-        PlannerKind::Network => {
+        // `auto` resolves per request; it needs the network for the requests it sends there.
+        PlannerKind::Network | PlannerKind::Auto => {
             let net = NetworkModel::from_path(model)
                 .map_err(|e| format!("--model {}: {e}", model.display()))?;
             Ok(Pipeline::default().with_network(Arc::new(net)))

@@ -76,6 +76,51 @@ async fn each_builtin_task_returns_only_task_valid_grasps_over_both_transports()
 }
 
 #[tokio::test]
+async fn without_a_planner_a_task_gets_the_geometric_planner_over_both_transports() {
+    let s = server();
+    let ex = example(FunctionalKind::DrawerPull);
+    let (status, explicit) = rest_plan(&s, ex.rest_request().to_string()).await;
+    assert_eq!(status, 200, "{explicit}");
+    let mut request = ex.rest_request();
+    request
+        .as_object_mut()
+        .expect("an object")
+        .remove("planner");
+    let mut named_auto = request.clone();
+    named_auto["planner"] = json!("auto");
+    for auto in [&request, &named_auto] {
+        let (status, chosen) = rest_plan(&s, auto.to_string()).await;
+        assert_eq!(status, 200, "{chosen}");
+        assert_eq!(
+            chosen["model"]["name"], "geometric-gpd",
+            "{}",
+            chosen["model"]
+        );
+        assert_eq!(chosen["model"]["fallback"], false);
+        assert_eq!(chosen["grasps"], explicit["grasps"]);
+    }
+    // Asked for by name, the network plans the task (or the geometric planner answers as its
+    // fallback, and says so).
+    request["planner"] = json!("network");
+    let (status, network) = rest_plan(&s, request.to_string()).await;
+    assert_eq!(status, 200, "{network}");
+    let model = &network["model"];
+    assert!(
+        model["name"] != "geometric-gpd" || model["fallback"] == true,
+        "{model}"
+    );
+
+    let mut grpc = ex.grpc_request();
+    grpc.planner = String::new();
+    let r = grpc_plan(&s, grpc).await.expect("gRPC plan");
+    assert_eq!(r.model.expect("model info").name, "geometric-gpd");
+    assert_eq!(
+        r.grasps.len(),
+        explicit["grasps"].as_array().expect("grasps").len()
+    );
+}
+
+#[tokio::test]
 async fn the_plain_task_words_plan_as_their_kinds_over_both_transports() {
     let s = server();
     for (word, kind) in [

@@ -157,10 +157,10 @@ pub fn task_kind(name: &str) -> Result<TaskKind> {
     }
 }
 
-/// A planner name; the empty string is the default (`network`).
+/// A planner name; the empty string is the default (`auto`).
 pub fn planner_kind(name: &str) -> Result<PlannerKind> {
     if name.is_empty() {
-        Ok(PlannerKind::Network)
+        Ok(PlannerKind::Auto)
     } else {
         name.parse()
     }

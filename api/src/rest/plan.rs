@@ -26,7 +26,8 @@ pub struct PlanRequest {
     /// Default 10.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_grasps: Option<u32>,
-    /// `network` (default) or `geometric`.
+    /// `auto` (default: the network for `pick`, the geometric planner for a functional task),
+    /// `network` or `geometric`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planner: Option<String>,
     /// Points kept by farthest point sampling; default 1024.

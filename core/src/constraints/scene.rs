@@ -8,9 +8,10 @@
 //! check follows: both contact normals inside the friction cone of half-angle atan μ.
 //!
 //! Checks run cheapest first and the first failure is the candidate's [`RejectReason`]:
-//! table, obstacles, a cloud point within ε of the palm behind its face (cloud collision), no
-//! contact, too wide, any other point within ε of a part (cloud collision), contact normal,
-//! antipodal.
+//! table, obstacles, the palm in unobserved space (hidden; or inside a registered model, where
+//! that model casts the shadow: [`crate::constraints::known`]), a cloud point within ε of the
+//! palm behind its face (cloud collision), no contact, too wide, any other point within ε of a
+//! part (cloud collision), contact normal, antipodal.
 
 use crate::cloud::index::Neighbor;
 use crate::eval::first_contact::{nearest_line_of_action, within_normal_radius};
@@ -330,12 +331,19 @@ fn clear_of_table_and_obstacles(
         return Err(RejectReason::CollisionObstacle);
     }
     if let Some(visibility) = view.visibility {
-        let palm = &parts[2];
-        if palm_samples(palm)
-            .iter()
-            .any(|q| visibility.is_hidden(q, eps, config.hidden_depth))
-        {
-            return Err(RejectReason::CollisionHidden);
+        for q in palm_samples(&parts[2]) {
+            let Some(surface) = visibility.occluder(&q, eps, config.hidden_depth) else {
+                continue;
+            };
+            match view.known {
+                // Hidden behind the registered object: the model says whether q is inside it.
+                Some(known) if known.is_surface(&surface) => {
+                    if known.distance(&q) <= eps {
+                        return Err(RejectReason::CollisionModel);
+                    }
+                }
+                _ => return Err(RejectReason::CollisionHidden),
+            }
         }
     }
     Ok(())
@@ -420,23 +428,33 @@ const HIDDEN_MAX_SIGHT_COS: Real = 0.5;
 /// object is; an axis a few degrees off the normals is the commonest force-closure failure.
 /// It costs two neighborhood queries and checks, so the planner runs it on the grasps it is
 /// about to return, in rank order, not on every accepted candidate.
+///
+/// `known_axis`: the closing axis a registered part's faces ask for
+/// ([`crate::task::PartGeometry::face_axis`]). The pads then turn onto it instead of the observed
+/// normals, which on a part a centimetre or two across blend its faces (a lever's top face with
+/// its front), and the turn is kept whenever it passes: the friction the observed normals
+/// suggest is what it corrects.
 pub fn refine(
     view: &SceneView,
     gripper: &GripperGeometry,
     config: &SceneConfig,
     original: Accepted,
+    known_axis: Option<UnitVector>,
 ) -> Accepted {
     let check = |grasp: &Grasp| check_queried(view, gripper, config, grasp).ok();
-    let aligned = aligned_pose(&original).and_then(|pose| {
+    let turned = |pose| {
         check(&Grasp {
             pose,
             ..original.grasp
         })
-    });
-    let settled = match aligned {
-        Some(a) if a.friction <= original.friction => a,
-        _ => original,
     };
+    let settled = match known_axis {
+        Some(axis) => turn_onto(&original.grasp.pose, &axis, MAX_KNOWN_ALIGNMENT).and_then(turned),
+        None => aligned_pose(&original)
+            .and_then(turned)
+            .filter(|a| a.friction <= original.friction),
+    }
+    .unwrap_or(original);
     let (lo, hi) = settled.span;
     let pose = settled.grasp.pose;
     let shift = pose.rotation * Vector::x() * (0.5 * (lo + hi));
@@ -463,22 +481,34 @@ fn aligned_pose(accepted: &Accepted) -> Option<Pose> {
         (false, true) => right.normal.into_inner(),
         (false, false) => return None,
     };
-    let wanted = wanted.try_normalize(1e-9)?;
-    let axis = accepted.grasp.pose.rotation * Vector::x();
-    let turn = crate::math::Rotation::rotation_between(&axis, &wanted)?;
+    let wanted = UnitVector::try_new(wanted, 1e-9)?;
+    turn_onto(&accepted.grasp.pose, &wanted, MAX_ALIGNMENT)
+}
+
+/// `pose` with its closing axis turned onto `wanted` (either sign: T ≡ T·Rz(π)) by the smallest
+/// rotation about the TCP; `None` when the turn is below [`MIN_ALIGNMENT`] or above `max`.
+fn turn_onto(pose: &Pose, wanted: &UnitVector, max: Real) -> Option<Pose> {
+    let axis = pose.rotation * Vector::x();
+    let target = if axis.dot(wanted) < 0.0 {
+        -wanted.into_inner()
+    } else {
+        wanted.into_inner()
+    };
+    let turn = crate::math::Rotation::rotation_between(&axis, &target)?;
     let angle = turn.angle();
-    if !(MIN_ALIGNMENT..=MAX_ALIGNMENT).contains(&angle) {
+    if !(MIN_ALIGNMENT..=max).contains(&angle) {
         return None;
     }
-    Some(Pose::from_parts(
-        accepted.grasp.pose.translation,
-        turn * accepted.grasp.pose.rotation,
-    ))
+    Some(Pose::from_parts(pose.translation, turn * pose.rotation))
 }
 
 /// Largest turn (rad) of the closing axis towards the normals: 15°, beyond which the normals are
 /// more likely noise or a second surface than the face the pads hold.
 const MAX_ALIGNMENT: Real = 0.261_799_39;
+
+/// Largest turn (rad) onto a registered part's face: 25°, within the task filter's 30° of the
+/// required direction, so the hands that eq. 2.13 admits can all be turned flat on the part.
+const MAX_KNOWN_ALIGNMENT: Real = 0.436_332_31;
 
 /// Turns below this (rad, 0.5°) are not worth another check.
 const MIN_ALIGNMENT: Real = 0.008_726_65;

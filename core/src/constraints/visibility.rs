@@ -84,29 +84,45 @@ impl VisibilityMap {
     /// likely the inside of the object it saw; much deeper it is as likely the free space behind
     /// a thin object or an occluder. `depth = ∞` treats every unobserved point as occupied.
     pub fn is_hidden(&self, q: &Point, tolerance: Real, depth: Real) -> bool {
+        self.occluder(q, tolerance, depth).is_some()
+    }
+
+    /// The observed surface that hides `q` (as [`VisibilityMap::is_hidden`] decides): the point
+    /// on `q`'s ray at the nearest range of its cell, within a cell's width of the surface point
+    /// that casts the shadow. `None` when `q` is not hidden.
+    pub fn occluder(&self, q: &Point, tolerance: Real, depth: Real) -> Option<Point> {
         let v = q - self.viewpoint;
         let t = v.dot(&self.axes[2]);
         if t <= 0.0 {
-            return false;
+            return None;
         }
         let uv = [v.dot(&self.axes[0]) / t, v.dot(&self.axes[1]) / t];
         let range = v.norm();
         let cu = ((uv[0] - self.origin[0]) / self.cell).floor() as i64;
         let cv = ((uv[1] - self.origin[1]) / self.cell).floor() as i64;
-        // A surface hides q only if it covers q's ray: require the cell and at least one of its
-        // 4-neighbors to be nearer (one stray point does not carve a shadow).
-        let nearer = |du: i64, dv: i64| {
+        let nearest = |du: i64, dv: i64| {
             let (u, w) = (cu + du, cv + dv);
             if u < 0 || w < 0 || u as usize >= self.size[0] || w as usize >= self.size[1] {
-                return false;
+                return None;
             }
-            let gap = range - self.nearest[w as usize * self.size[0] + u as usize];
-            gap > tolerance && gap <= tolerance + depth
+            Some(self.nearest[w as usize * self.size[0] + u as usize])
         };
-        nearer(0, 0)
+        let nearer = |du: i64, dv: i64| {
+            nearest(du, dv).is_some_and(|n| {
+                let gap = range - n;
+                gap > tolerance && gap <= tolerance + depth
+            })
+        };
+        // A surface hides q only if it covers q's ray: require the cell and at least one of its
+        // 4-neighbors to be nearer (one stray point does not carve a shadow).
+        let hidden = nearer(0, 0)
             && [(1, 0), (-1, 0), (0, 1), (0, -1)]
                 .iter()
-                .any(|&(a, b)| nearer(a, b))
+                .any(|&(a, b)| nearer(a, b));
+        hidden
+            .then(|| nearest(0, 0))
+            .flatten()
+            .map(|n| self.viewpoint + v * (n / range))
     }
 }
 
@@ -144,6 +160,20 @@ mod tests {
         // Behind the camera, or outside the observed field: not hidden (nothing is known).
         assert!(!map.is_hidden(&Point::new(0.0, 0.0, -1.0), 0.005, Real::INFINITY));
         assert!(!map.is_hidden(&Point::new(0.5, 0.0, 1.5), 0.005, Real::INFINITY));
+    }
+
+    #[test]
+    fn the_occluder_of_a_hidden_point_is_on_the_surface_that_hides_it() {
+        let map = VisibilityMap::new(&wall(), &Point::origin(), DEFAULT_CELL).unwrap();
+        let q = Point::new(0.02, -0.01, 1.2);
+        let surface = map.occluder(&q, 0.005, Real::INFINITY).unwrap();
+        // On q's ray, at the wall (z = 1), within a cell of where the ray meets it.
+        assert!((surface.z - 1.0).abs() < 0.005, "{surface:?}");
+        assert!(surface.coords.normalize().dot(&q.coords.normalize()) > 1.0 - 1e-12);
+        assert_eq!(
+            map.occluder(&Point::new(0.0, 0.0, 0.9), 0.005, Real::INFINITY),
+            None
+        );
     }
 
     #[test]

@@ -233,9 +233,15 @@ impl<'a> Evaluator<'a> {
     }
 
     /// Where a locked pad touches object `label`: rays from a grid over the pad face along the
-    /// finger's travel find the surface it reaches; the first hit is the contact, ties (a face
-    /// parallel to the pad) going to the one nearest the line of action, with the object's
-    /// surface normal there ([`crate::eval::first_contact`]). When no ray reaches the object (it
+    /// finger's travel find the surface it reaches; the hits within the contact band (one
+    /// closing step) of the first are touched in the same step, and the one nearest the line of
+    /// action is the contact ([`crate::eval::first_contact`]), pressed along the surface normal
+    /// of the first touch: the pad settles within the step onto the surface it reached first. A
+    /// simulation that advances a millimetre per step cannot order touches within that
+    /// millimetre: a face tilted 0.6° to a 22 mm pad (a registration's error) would otherwise
+    /// put the two contacts at the pads' opposite ends and fail force closure on a grasp any pad
+    /// holds, while on a curved surface the first touch is the tangent point, whose normal is
+    /// the pad's (a ball between parallel pads is held across its centre). When no ray reaches the object (it
     /// touches the pad's rim), GJK's closest point is the contact.
     fn contact(&self, pose: &Pose, side: Side, pad_x: Real, label: Label) -> Contact {
         let object = self
@@ -268,14 +274,17 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        let first = hits.iter().map(|h| h.0).fold(Real::INFINITY, Real::min);
+        let first_hit = hits.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+        let first = first_hit.map_or(Real::INFINITY, |h| h.0);
         let touched = hits
             .iter()
-            .filter(|h| h.0 <= first + FIRST_TOUCH_TIE)
+            .filter(|h| h.0 <= first + self.config.contact_band)
             .map(|h| (h, h.3));
         let (finger_pose, cuboid) = finger_at(g, pose, side, pad_x);
         let exact = || closest_contact(&finger_pose, &cuboid, object, reach);
-        if let Some(&(t, point, normal, _)) = nearest_line_of_action(touched) {
+        if let (Some(&(_, point, _, _)), Some(&(t, _, normal, _))) =
+            (nearest_line_of_action(touched), first_hit)
+        {
             // A ray starting on the surface (a pad that starts touching) has no outward normal
             // to give: GJK's separating direction is the normal there.
             let normal = if t > RAY_ON_SURFACE && normal.dot(&-dir) > 0.0 {
@@ -297,12 +306,6 @@ impl<'a> Evaluator<'a> {
         })
     }
 }
-
-/// Hits within this distance (m) of the first along the travel are touched at the same instant:
-/// a face parallel to the pad, or tilted by less than a tenth of a closing step across it. On a
-/// curved surface only the tangent point is first: its normal is the pad's, wherever on the pad
-/// it lies.
-const FIRST_TOUCH_TIE: Real = 1e-4;
 
 /// Ray hits nearer than this (m) start on the surface.
 const RAY_ON_SURFACE: Real = 1e-7;

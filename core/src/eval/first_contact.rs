@@ -7,9 +7,11 @@
 //! the two contacts. The first point a pad reaches is the contact; where it reaches many at
 //! once (a face parallel to the pad touches everywhere) it is the one nearest the gripper's line
 //! of action, the closing axis through the TCP (y = z = 0 in the TCP frame), which is where
-//! Dex-Net's line search along the grasp axis finds it. With exact shapes "at once" is a tenth of
-//! a millimetre; an observed cloud, whose points scatter by about a millimetre, counts the points
-//! within its contact band.
+//! Dex-Net's line search along the grasp axis finds it. "At once" is within the contact band,
+//! one closing step, in both variants: the simulation cannot order touches within a step, and
+//! an observed cloud's points scatter by about that much. With exact shapes the normal is the
+//! first touch's (the surface the pad settles on); a cloud's is the mean estimated normal
+//! around the contact.
 //!
 //! No averaging over the patch and no "the pad's own normal at an edge" rule: a pad that meets a
 //! box edge gets one face's normal, as a judge with the true mesh sees it, so an edge grasp at

@@ -137,11 +137,12 @@ impl Pipeline {
     ) -> Result<PlanResponse> {
         request.validate(&self.limits)?;
         let task = resolve_task(request.task, &request.task_params)?;
-        let network = match request.planner {
+        let planner = request.planner.resolve(task.is_some());
+        let network = match planner {
             PlannerKind::Network => self.network.as_deref(),
-            PlannerKind::Geometric => None,
+            PlannerKind::Geometric | PlannerKind::Auto => None,
         };
-        let fallback = request.planner == PlannerKind::Network && network.is_none();
+        let fallback = planner == PlannerKind::Network && network.is_none();
         let mut ctx = PlanContext::new(request, switches);
 
         let Preprocessed {
@@ -182,7 +183,12 @@ impl Pipeline {
         )?
         .with_table(table)
         .with_obstacles(&request.obstacles)
-        .with_visibility(visibility.as_ref());
+        .with_visibility(visibility.as_ref())
+        .with_known(
+            geometry
+                .filter(|_| switches.task_constraints)
+                .and_then(|g| g.known.as_ref()),
+        );
         let candidates = match network {
             Some(net) => {
                 let mut proposals =
@@ -214,7 +220,7 @@ impl Pipeline {
         let accepted = stages::scene_filter(&mut ctx, &view, &candidates);
         ctx.check_deadline("scene filter")?;
         let accepted = stages::task_filter(&mut ctx, geometry, accepted);
-        let ranked = stages::rank(&mut ctx, &view, accepted)?;
+        let ranked = stages::rank(&mut ctx, &view, geometry, accepted)?;
         ctx.check_deadline("ranking")?;
         Ok(ctx.respond(response, ranked, geometry, generated))
     }

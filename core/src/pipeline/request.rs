@@ -12,11 +12,27 @@ crate::named_enum! {
     /// Which candidate generator runs.
     #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
     pub enum PlannerKind: "planner" {
+        /// The planner that works for the task, chosen by the server ([`PlannerKind::resolve`]).
+        Auto = "auto",
         /// The learned planner (optimized Contact-GraspNet); falls back to `Geometric` when the
         /// server runs without a network.
         Network = "network",
         /// The GPD-style geometric baseline.
         Geometric = "geometric",
+    }
+}
+
+impl PlannerKind {
+    /// The planner that runs: `Auto` is the network for picking and the geometric planner for a
+    /// functional task, whose task-directed hands ([`crate::task::task_approaches`]) the
+    /// network has no counterpart for; the shipped network was trained on table-top objects
+    /// only and returns almost no task grasp on doors, drawers and kettles (docs/TASKS.md).
+    pub fn resolve(self, functional: bool) -> PlannerKind {
+        match self {
+            PlannerKind::Auto if functional => PlannerKind::Geometric,
+            PlannerKind::Auto => PlannerKind::Network,
+            other => other,
+        }
     }
 }
 
@@ -68,7 +84,7 @@ impl PlanRequest {
             task: TaskKind::Pick,
             task_params: TaskParams::default(),
             max_grasps: 10,
-            planner: PlannerKind::Network,
+            planner: PlannerKind::Auto,
             num_points: 1024,
             seed: 0,
             gripper: GripperGeometry::default(),

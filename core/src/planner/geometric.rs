@@ -101,8 +101,58 @@ pub fn generate_with_axes(
     rng: &mut SplitMix64,
     rejections: &mut Rejections,
 ) -> Vec<Grasp> {
-    let depths: Vec<Real> = usable_depths(gripper, config).collect();
     let steps = config.approaches.max(1);
+    // One jitter per pair, drawn in pair order before the hands are built in parallel, so a
+    // seed gives the same candidates in the same order at any thread count.
+    let jittered: Vec<(usize, UnitVector, Real)> = contacts
+        .iter()
+        .map(|&(i, x)| (i, x, config.angle_jitter * (rng.uniform() - 0.5)))
+        .collect();
+    build_hands(
+        view,
+        gripper,
+        config,
+        &jittered,
+        rejections,
+        |hands, &(i, x, jitter)| {
+            let turns =
+                (0..steps).map(|k| std::f64::consts::TAU * (k as Real + jitter) / steps as Real);
+            hands.at(i, x, turns)
+        },
+    )
+}
+
+/// Hands with a chosen approach: for each (contact index, closing axis x, approach z ⟂ x), the
+/// hands whose approach is z turned about x by each angle of `turns` (rad), at every depth,
+/// placed and scored as [`generate_candidates`] places and scores its own. A caller that knows
+/// where the free space is (a task's part stands off its mount: approach towards the mount,
+/// `task::task_approaches`) builds those hands exactly instead of hoping the sampled turns come
+/// near them.
+pub fn generate_with_approaches(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &GeometricConfig,
+    hands: &[(usize, UnitVector, UnitVector)],
+    turns: &[Real],
+    rejections: &mut Rejections,
+) -> Vec<Grasp> {
+    build_hands(view, gripper, config, hands, rejections, |h, &(i, x, z)| {
+        let start = h.turn_of(i, &x, &z);
+        h.at(i, x, turns.iter().map(|t| start + t))
+    })
+}
+
+/// Builds every contact's hands with `at` in parallel and collects them in contact order (the
+/// same candidates and counts at any thread count), counting failed placements.
+fn build_hands<T: Sync>(
+    view: &SceneView,
+    gripper: &GripperGeometry,
+    config: &GeometricConfig,
+    contacts: &[T],
+    rejections: &mut Rejections,
+    at: impl Fn(&Hands<'_>, &T) -> Vec<Result<Grasp, RejectReason>> + Sync,
+) -> Vec<Grasp> {
+    let depths: Vec<Real> = usable_depths(gripper, config).collect();
     if depths.is_empty() {
         return Vec::new();
     }
@@ -116,31 +166,19 @@ pub fn generate_with_axes(
     let r_axis_sq = reach_z * reach_z + half_depth * half_depth;
     let along = 0.5 * max_w + zone;
     let radius = (along * along + r_axis_sq).sqrt();
-    let cos_view = config.max_view_angle.cos();
-    let tip = gripper.finger_tip_z;
-
-    // One jitter per pair, drawn in pair order before the hands are built in parallel, so a
-    // seed gives the same candidates in the same order at any thread count.
-    let jittered: Vec<(usize, UnitVector, Real)> = contacts
-        .iter()
-        .map(|&(i, x)| (i, x, config.angle_jitter * (rng.uniform() - 0.5)))
-        .collect();
     let hands = Hands {
         view,
         depths: &depths,
-        steps,
         half_depth,
         max_w,
         fit: &fit,
         r_axis_sq,
         radius,
-        cos_view,
-        tip,
+        cos_view: config.max_view_angle.cos(),
+        tip: gripper.finger_tip_z,
     };
-    let per_contact: Vec<Vec<Result<Grasp, RejectReason>>> = jittered
-        .par_iter()
-        .map(|&(i, x, jitter)| hands.at(i, x, jitter))
-        .collect();
+    let per_contact: Vec<Vec<Result<Grasp, RejectReason>>> =
+        contacts.par_iter().map(|c| at(&hands, c)).collect();
     let mut out = Vec::new();
     for result in per_contact.into_iter().flatten() {
         match result {
@@ -151,11 +189,10 @@ pub fn generate_with_axes(
     out
 }
 
-/// What every contact's hands share in [`generate_with_axes`].
+/// What every contact's hands share in [`build_hands`].
 struct Hands<'a> {
     view: &'a SceneView<'a>,
     depths: &'a [Real],
-    steps: usize,
     half_depth: Real,
     max_w: Real,
     fit: &'a HandFit,
@@ -166,25 +203,44 @@ struct Hands<'a> {
 }
 
 impl Hands<'_> {
-    /// The hands about closing axis `x` at sample `i`, every rotation and depth in order: a
-    /// placed grasp, or why the placement failed.
-    fn at(&self, i: usize, x: UnitVector, jitter: Real) -> Vec<Result<Grasp, RejectReason>> {
+    /// The camera-ray frame about closing axis `x` at point `p`: (u, w = x × u) with u the ray ⟂
+    /// x, and the length of the ray's component ⟂ x. Turn θ about x is the approach
+    /// z = u cos θ + w sin θ.
+    fn ray_frame(&self, p: &Point, x: &UnitVector) -> (Vector, Vector, Real) {
+        let ray = p - self.view.viewpoint;
+        let ray = if ray.norm() > 1e-9 {
+            ray.normalize()
+        } else {
+            -x.into_inner()
+        };
+        let (u, ray_perp) = perpendicular(x, &ray);
+        (u, x.cross(&u), ray_perp)
+    }
+
+    /// The turn about `x` at sample `i` whose approach is `z` (⟂ x).
+    fn turn_of(&self, i: usize, x: &UnitVector, z: &UnitVector) -> Real {
+        let (u, w, _) = self.ray_frame(&self.view.points()[i], x);
+        z.dot(&w).atan2(z.dot(&u))
+    }
+
+    /// The hands about closing axis `x` at sample `i`, every turn (rad from the camera ray's
+    /// direction ⟂ x) and depth in order: a placed grasp, or why the placement failed. Turns
+    /// more than the configured view angle from the camera ray are not built.
+    fn at(
+        &self,
+        i: usize,
+        x: UnitVector,
+        turns: impl Iterator<Item = Real>,
+    ) -> Vec<Result<Grasp, RejectReason>> {
         let view = self.view;
         let points = view.points();
-        let (half_depth, tip, steps) = (self.half_depth, self.tip, self.steps);
+        let (half_depth, tip) = (self.half_depth, self.tip);
         let mut out = Vec::new();
         let mut local: Vec<Local> = Vec::new();
         let mut slab: Vec<(Real, Real)> = Vec::new();
         let mut xs: Vec<Real> = Vec::new();
         let p = points[i];
-        let ray = p - view.viewpoint;
-        let ray = if ray.norm() > 1e-9 {
-            ray.normalize()
-        } else {
-            -*x
-        };
-        let (u, ray_perp) = perpendicular(&x, &ray);
-        let w = x.cross(&u);
+        let (u, w, ray_perp) = self.ray_frame(&p, &x);
 
         for n in view
             .index()
@@ -201,8 +257,7 @@ impl Hands<'_> {
         // enough: the fit reads only the coordinates in ascending order.
         local.sort_unstable_by(|l, m| l.a.total_cmp(&m.a));
 
-        for k in 0..steps {
-            let theta = std::f64::consts::TAU * (k as Real + jitter) / steps as Real;
+        for theta in turns {
             let (sin, cos) = theta.sin_cos();
             // z·ray = cos θ · |ray ⟂ x| since the ray has no component along x × u.
             let view_cos = cos * ray_perp;
@@ -526,14 +581,16 @@ mod tests {
         assert_ne!(a, c);
     }
 
+    /// The sample in the middle of the box scene's +x face (the box is 0.05 m across x).
+    fn middle_of_the_x_face(index: &crate::cloud::index::PointIndex) -> usize {
+        index.nearest_one(&Point::new(0.025, 0.0, 0.05)).index
+    }
+
     #[test]
     fn candidates_are_centered_on_the_object_and_fit_it() {
         let (cloud, index) = box_scene().build();
         let gripper = GripperGeometry::default();
-        // A contact in the middle of the +x face: the box is 0.05 m across x.
-        let target = Point::new(0.025, 0.0, 0.05);
-        let i = index.nearest_one(&target).index;
-        let samples = [i];
+        let samples = [middle_of_the_x_face(&index)];
         let view = SceneView::new(&cloud, &index, &samples, VIEWPOINT).unwrap();
         let mut rej = Rejections::default();
         let config = GeometricConfig {
@@ -559,6 +616,32 @@ mod tests {
             top_down.position()
         );
         assert!((top_down.width - 0.06).abs() < 0.004, "{}", top_down.width);
+    }
+
+    #[test]
+    fn hands_with_a_chosen_approach_come_from_it() {
+        let (cloud, index) = box_scene().build();
+        let gripper = GripperGeometry::default();
+        let i = middle_of_the_x_face(&index);
+        let samples = [i];
+        let view = SceneView::new(&cloud, &index, &samples, VIEWPOINT).unwrap();
+        let config = GeometricConfig::default();
+        // Closing along x, approaching horizontally along +y (from the −y side).
+        let x = UnitVector::new_normalize(Vector::x());
+        let z = UnitVector::new_normalize(Vector::y());
+        let turns = [-0.2, 0.0, 0.2];
+        let mut rej = Rejections::default();
+        let out =
+            generate_with_approaches(&view, &gripper, &config, &[(i, x, z)], &turns, &mut rej);
+        assert_eq!(out.len() + rej.total(), turns.len() * config.depths.len());
+        assert!(!out.is_empty(), "{rej:?}");
+        for g in &out {
+            assert!((g.closing() - Vector::x()).norm() < 1e-9);
+            let off = g.approach().angle(&Vector::y());
+            assert!(off < 0.2 + 1e-9, "{off}");
+            assert!((g.width - 0.06).abs() < 0.004, "{}", g.width);
+        }
+        assert!(out.iter().any(|g| g.approach().angle(&Vector::y()) < 1e-9));
     }
 
     /// A top-down hand over the box's x faces, its origin `dx` off the box center along x and

@@ -3,7 +3,8 @@
 pub mod geometric;
 
 pub use geometric::{
-    AxisNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
+    AxisNeighborhood, GeometricConfig, generate_candidates, generate_with_approaches,
+    generate_with_axes, place_hand,
 };
 
 pub use crate::view::SceneView;

@@ -3,6 +3,7 @@
 //! log of rejected candidates.
 
 use crate::cloud::fps;
+use crate::constraints::known::KnownObject;
 use crate::constraints::scene::Accepted;
 use crate::error::Result;
 use crate::grasp::Grasp;
@@ -63,6 +64,13 @@ pub struct TaskGeometry {
     /// The registered model's functional parts; `None` for a frame given by the request, which
     /// carries no part labels (the part test is then not made).
     pub parts: Option<PartGeometry>,
+    /// The whole registered object in the cloud frame, the scene filter's known geometry
+    /// ([`crate::constraints::known`]); `None` for a frame given by the request.
+    pub known: Option<KnownObject>,
+    /// The direction from the functional part towards what it is mounted on (the lever's leaf,
+    /// the bar's cabinet, the grip's kettle body), cloud frame: the side a hand reaches the part
+    /// from is the other one. `None` for a frame given by the request.
+    pub mount_direction: Option<UnitVector>,
 }
 
 impl TaskGeometry {
@@ -170,6 +178,43 @@ pub fn task_axes(
         })
         .collect()
 }
+
+/// Hands that reach the functional part from its free side, for the geometric planner's
+/// [`crate::planner::generate_with_approaches`]: for each of [`task_axes`]' (contact, closing
+/// axis) pairs, the approach towards the part's mount made ⟂ the closing axis (perpendicular
+/// to the leaf for a lever, along the pull axis for a bar, radially in towards the body for a
+/// kettle's grip), skipped where the closing axis runs within 30° of that direction (the
+/// approach would be more than 60° off it). The
+/// sampled turns about the closing axis come within half their 45° step of this approach at
+/// best; a part that stands a few centimetres off a large surface leaves free space only about
+/// it.
+pub fn task_approaches(
+    geometry: &TaskGeometry,
+    axes: &[(usize, UnitVector)],
+) -> Vec<(usize, UnitVector, UnitVector)> {
+    let Some(m) = geometry.mount_direction else {
+        return Vec::new();
+    };
+    axes.iter()
+        .filter_map(|&(i, x)| {
+            let z = m.into_inner() - x.into_inner() * x.dot(&m);
+            UnitVector::try_new(z, MIN_APPROACH_SINE).map(|z| (i, x, z))
+        })
+        .collect()
+}
+
+/// Smallest sine between a closing axis and the mount direction for [`task_approaches`]:
+/// sin 30°, an approach at most 60° off the mount direction.
+const MIN_APPROACH_SINE: Real = 0.5;
+
+/// Turns (rad) about the closing axis of the hands [`task_approaches`] asks for: the approach
+/// towards the mount and 20° either side of it (the part's registered pose is good to a few
+/// degrees, and a hand a little off the normal still passes between part and mount).
+pub const TASK_APPROACH_TURNS: [Real; 3] = [
+    -(20.0 as Real).to_radians(),
+    0.0,
+    (20.0 as Real).to_radians(),
+];
 
 /// The task filter (eq. 2.13) over the scene filter's survivors: failures are counted (and
 /// logged), the rest get the [`task_score`]. `contacts_known` says whether `accepted` came from

@@ -15,10 +15,11 @@
 //! the part labels.
 
 use crate::cloud::PointCloud;
+use crate::constraints::known::KnownObject;
 use crate::error::Result;
 use crate::geometry::Plane;
 use crate::math::parry::query;
-use crate::math::{Point, Pose, Real, Rotation, Vector};
+use crate::math::{Point, Pose, Real, Rotation, UnitVector, Vector};
 use crate::registration::request::UPRIGHT_TILT;
 use crate::registration::{
     IcpConfig, IcpTarget, ModelLibrary, Registration, RegistrationConfig, RegistrationModel,
@@ -75,6 +76,8 @@ pub fn locate_task(
             descriptor: task.descriptor.clone(),
             frame,
             parts: None,
+            known: None,
+            mount_direction: None,
         };
         return Ok((report, Some(geometry)));
     }
@@ -131,8 +134,80 @@ pub fn locate_task(
         descriptor: task.descriptor.clone(),
         frame,
         parts: Some(PartGeometry::new(object, &part_pose)),
+        known: Some(known_object(object, &pose, &part_pose)),
+        mount_direction: mount_direction(object).map(|d| part_pose.rotation * d),
     };
     Ok((report, Some(geometry)))
+}
+
+/// The registered object in the cloud frame: the functional group where its own refinement put
+/// it, the other parts (the mount above all) where the whole-object registration did, turned by
+/// π about the up axis when the group's refinement chose that turn.
+fn known_object(object: &FunctionalObject, pose: &Pose, part_pose: &Pose) -> KnownObject {
+    let turned = pose * half_turn();
+    let mount_pose = if turned.rotation.angle_to(&part_pose.rotation)
+        < pose.rotation.angle_to(&part_pose.rotation)
+    {
+        turned
+    } else {
+        *pose
+    };
+    let group = functional_group(object);
+    KnownObject::new(
+        object
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let placed = if group.contains(&i) {
+                    part_pose
+                } else {
+                    &mount_pose
+                };
+                (p.shape.clone(), placed * p.pose)
+            })
+            .collect(),
+    )
+}
+
+/// π about the model's up axis (z): a box-like mount fits as well front for back.
+fn half_turn() -> Pose {
+    Pose::from_parts(
+        Vector::zeros().into(),
+        Rotation::from_axis_angle(&Vector::z_axis(), std::f64::consts::PI),
+    )
+}
+
+/// The mount of `object`: its largest part by bounding volume (the leaf, the cabinet, the body).
+fn mount(object: &FunctionalObject) -> Option<usize> {
+    let volume = |i: usize| {
+        let p = &object.parts[i];
+        let b = p.shape.aabb(&p.pose);
+        (b.maxs - b.mins).product()
+    };
+    (0..object.parts.len()).max_by(|&a, &b| volume(a).total_cmp(&volume(b)))
+}
+
+/// The direction (object frame) from the functional parts' centre to the nearest point of the
+/// mount; `None` without a functional part or a mount apart from it.
+pub fn mount_direction(object: &FunctionalObject) -> Option<UnitVector> {
+    let mount = mount(object)?;
+    let functional: Vec<usize> = object.functional_parts().collect();
+    if functional.is_empty() || functional.contains(&mount) {
+        return None;
+    }
+    let center = functional
+        .iter()
+        .map(|&i| object.parts[i].pose.translation.vector)
+        .sum::<Vector>()
+        / functional.len() as Real;
+    let m = &object.parts[mount];
+    let nearest = m
+        .shape
+        .as_shape()
+        .project_point(&m.pose, &center.into(), true)
+        .point;
+    UnitVector::try_new(nearest.coords - center, 1e-6)
 }
 
 /// Registers `model` in the scene: the registration's scene preparation on the plan's object
@@ -200,12 +275,7 @@ fn register_model(
 /// Indices of the functional group of `object`: its functional parts and the parts joined to
 /// them through parts other than the mount (the largest part by bounding volume).
 pub fn functional_group(object: &FunctionalObject) -> Vec<usize> {
-    let volume = |i: usize| {
-        let p = &object.parts[i];
-        let b = p.shape.aabb(&p.pose);
-        (b.maxs - b.mins).product()
-    };
-    let mount = (0..object.parts.len()).max_by(|&a, &b| volume(a).total_cmp(&volume(b)));
+    let mount = mount(object);
     let mut group: Vec<usize> = object.functional_parts().collect();
     let mut frontier = group.clone();
     while let Some(i) = frontier.pop() {
@@ -261,10 +331,7 @@ fn refine_functional_group(
         viewpoint: Some(viewpoint),
         ..IcpConfig::default()
     };
-    let turn = Pose::from_parts(
-        Vector::zeros().into(),
-        Rotation::from_axis_angle(&Vector::z_axis(), std::f64::consts::PI),
-    );
+    let turn = half_turn();
     let mut best: Option<(Pose, Real, Real)> = None;
     for start in [*pose, pose * turn] {
         let coarse = icp(
@@ -299,6 +366,22 @@ fn refine_functional_group(
 mod tests {
     use super::*;
     use crate::task::FunctionalKind;
+
+    #[test]
+    fn hands_reach_each_part_from_its_free_side() {
+        let direction = |kind| mount_direction(&FunctionalObject::nominal(kind).unwrap()).unwrap();
+        // The lever and the bar stand off the −y face of their leaf and cabinet; the kettle's
+        // grip stands out on +x of its body.
+        let cases = [
+            (FunctionalKind::DoorHandle, Vector::y()),
+            (FunctionalKind::DrawerPull, Vector::y()),
+            (FunctionalKind::KettleHandle, -Vector::x()),
+        ];
+        for (kind, expected) in cases {
+            let d = direction(kind);
+            assert!(d.dot(&expected) > 0.999, "{kind:?}: {d:?}");
+        }
+    }
 
     #[test]
     fn functional_groups_are_the_handle_and_what_holds_it_but_not_the_mount() {

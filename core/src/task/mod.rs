@@ -30,8 +30,8 @@ pub use descriptor::{
     TaskAssessment, TaskDescriptor, TaskFailure, assess,
 };
 pub use filter::{
-    FOCUS_RADIUS, FrameSource, ObjectRegistration, TaskGeometry, TaskReport, focus_samples,
-    reject_reason, task_axes, task_filter, task_score,
+    FOCUS_RADIUS, FrameSource, ObjectRegistration, TASK_APPROACH_TURNS, TaskGeometry, TaskReport,
+    focus_samples, reject_reason, task_approaches, task_axes, task_filter, task_score,
 };
 pub use frame::{TaskFrame, task_frame};
 pub use functional::{FunctionalObject, FunctionalPart};

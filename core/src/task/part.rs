@@ -81,6 +81,34 @@ impl PartGeometry {
         elongated.then(|| UnitVector::new_normalize(pose.rotation * Vector::ith(long, 1.0)))
     }
 
+    /// The closing axis nearest `closing` that puts the pads flat on the functional part's
+    /// faces, cloud frame: a box's face normal, or for a cylinder the direction ⟂ its axis.
+    /// `None` with several functional parts or another shape. A pad a few degrees off a face
+    /// of a part 12–20 mm across touches it first at its opposite ends, where force closure
+    /// needs μ ≈ 1; the registered part's faces are known to the registration's error (a
+    /// degree), its observed normals only to their blend with the neighbouring faces.
+    pub fn face_axis(&self, closing: &Vector) -> Option<UnitVector> {
+        let [(_, shape, pose)] = self.parts.as_slice() else {
+            return None;
+        };
+        let axes = [0, 1, 2].map(|k| pose.rotation * Vector::ith(k, 1.0));
+        let along = match shape {
+            ObjectShape::Box(_) => {
+                let k = (0..3).max_by(|&a, &b| {
+                    axes[a]
+                        .dot(closing)
+                        .abs()
+                        .total_cmp(&axes[b].dot(closing).abs())
+                })?;
+                axes[k]
+            }
+            // parry's cylinders run along local y.
+            ObjectShape::Cylinder(_) => closing - axes[1] * axes[1].dot(closing),
+            _ => return None,
+        };
+        UnitVector::try_new(along, 1e-6)
+    }
+
     /// Whether both pad contacts lie within the tolerance of a functional part: one pad on the
     /// lever and the other on the leaf behind it is not a grasp of the lever.
     pub fn holds(&self, contacts: &[Point; 2]) -> bool {
@@ -186,8 +214,20 @@ mod tests {
             (along.dot(&Vector::x()).abs() - 1.0).abs() < 1e-12,
             "{along:?}"
         );
+        // Across the bar: the closing direction made ⟂ its axis; the box grip: its face normal.
+        let tilted = Vector::new(0.3, 0.0, 1.0);
+        let across = parts.face_axis(&tilted).unwrap();
+        assert!(
+            (across.into_inner() - Vector::z()).norm() < 1e-9,
+            "{across:?}"
+        );
         let kettle = FunctionalObject::nominal(FunctionalKind::KettleHandle).unwrap();
         let grip = PartGeometry::new(&kettle, &Pose::identity());
+        let face = grip.face_axis(&Vector::new(-1.0, 0.2, 0.1)).unwrap();
+        assert!(
+            (face.into_inner().abs() - Vector::x()).norm() < 1e-9,
+            "{face:?}"
+        );
         let along = grip.long_axis().unwrap();
         assert!(
             (along.dot(&Vector::z()).abs() - 1.0).abs() < 1e-12,

@@ -17,13 +17,15 @@ use crate::pipeline::{
     CloudStats, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, RobotPlan, plan_grasp,
 };
 use crate::planner::{
-    AxisNeighborhood, GeometricConfig, generate_candidates, generate_with_axes, place_hand,
+    AxisNeighborhood, GeometricConfig, generate_candidates, generate_with_approaches,
+    generate_with_axes, place_hand,
 };
 use crate::ranking::{ENERGY_TIE_TOLERANCE, RankingConfig, prefer_low_energy, suppress};
 use crate::report::{RejectReason, RejectedLog, Rejections, Timings};
 use crate::rng::SplitMix64;
 use crate::task::{
-    FrameSource, PlanTask, TaskGeometry, TaskReport, focus_samples, locate_task, task_axes,
+    FrameSource, PlanTask, TASK_APPROACH_TURNS, TaskGeometry, TaskReport, focus_samples,
+    locate_task, task_approaches, task_axes,
 };
 use crate::view::{ObjectCloud, SceneView};
 use rayon::prelude::*;
@@ -265,6 +267,14 @@ impl Pipeline {
             if let (Some(g), true) = (geometry, task_constraints) {
                 let contacts = focused.as_deref().unwrap_or(view.samples());
                 let axes = task_axes(g, contacts, view.normals());
+                out.extend(generate_with_approaches(
+                    view,
+                    &request.gripper,
+                    &geometric,
+                    &task_approaches(g, &axes),
+                    &TASK_APPROACH_TURNS,
+                    rejected,
+                ));
                 out.extend(generate_with_axes(
                     view,
                     &request.gripper,
@@ -417,17 +427,22 @@ pub(super) fn task_filter(
 }
 
 /// Ranking and non-maximum suppression, then the top k, each refined on the observed points
-/// ([`scene::refine`]) and checked by the robot lazily in rank order
+/// ([`scene::refine`]; onto the registered part's faces for a functional task) and checked by
+/// the robot lazily in rank order
 /// ([`crate::ranking::Suppressed::select`]; the stage `robot` times both). Energy breaks
 /// near-ties when the request prefers low energy.
 pub(super) fn rank(
     ctx: &mut PlanContext<'_>,
     view: &SceneView<'_>,
+    geometry: Option<&TaskGeometry>,
     accepted: Vec<Accepted>,
 ) -> Result<Vec<Ranked>> {
     let request = ctx.request;
     let robot_on = ctx.switches.robot;
     let refine_on = ctx.switches.scene_constraints;
+    // With the task constraints on, a refinement must still serve the task (it turns the
+    // closing axis) and the pads turn onto the registered part's faces.
+    let task = geometry.filter(|_| ctx.switches.task_constraints);
     let scene_config = scene_config(request);
     let arm = request.robot.model();
     let config = RankingConfig {
@@ -447,7 +462,25 @@ pub(super) fn rank(
             RejectReason::Unreachable,
             |a| {
                 let refined = if refine_on {
-                    scene::refine(view, &request.gripper, &scene_config, *a)
+                    let known_axis = task
+                        .and_then(|g| g.parts.as_ref())
+                        .and_then(|p| p.face_axis(&a.grasp.closing()));
+                    let r = scene::refine(view, &request.gripper, &scene_config, *a, known_axis);
+                    let serves = task.is_none_or(|g| {
+                        g.assess(&r.grasp, Some(r.contacts.map(|c| c.point)))
+                            .failure
+                            .is_none()
+                    });
+                    // The score the ranking used: refinement runs after the order is fixed, and
+                    // the task term of the score is not the scene filter's to recompute.
+                    if serves {
+                        Accepted {
+                            score: a.score,
+                            ..r
+                        }
+                    } else {
+                        *a
+                    }
                 } else {
                     *a
                 };
