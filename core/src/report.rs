@@ -130,7 +130,7 @@ pub struct RejectedGrasp {
 }
 
 /// At most this many rejected candidates are returned per reason (`return_rejected`): enough to
-/// see what a filter refuses, and a bounded response (14 reasons × 16 = 224 grasps at most)
+/// see what a filter refuses, and a bounded response (15 reasons × 16 = 240 grasps at most)
 /// whatever the candidate count.
 pub const MAX_REJECTED_PER_REASON: usize = 16;
 

@@ -1,7 +1,9 @@
 //! Procedural functional objects for the task benchmark and the registration model library: a
 //! door panel with a lever handle, a cabinet with a drawer bar pull, a kettle with a handle
-//! (DESIGN.md §8; the paper's §2.3 tasks). Each has varied dimensions drawn from a
-//! seed, named parts (which one is the functional part), and a known task frame.
+//! (DESIGN.md §8; the paper's §2.3 tasks). Each has varied dimensions and part profiles (flat
+//! or round lever, rose or backplate, round or flat bar, flat or round grip) drawn from a seed,
+//! named parts (which one is the functional part), and a known task frame. The nominal object
+//! (the model library's) has the first profile of each, as do [`FunctionalObject::random`]'s.
 //!
 //! Object frame: the table frame of the object's footprint (z up, origin on the table surface
 //! under the object), the functional side facing −y, which is where the benchmark's cameras
@@ -41,9 +43,32 @@ impl FunctionalObject {
         Self::build(kind, &mut Dimensions::Nominal)
     }
 
-    /// An object with dimensions drawn uniformly from the documented ranges.
+    /// An object with dimensions drawn uniformly from the documented ranges, with the nominal
+    /// part profiles.
     pub fn random(kind: FunctionalKind, rng: &mut SplitMix64) -> Result<Self> {
-        Self::build(kind, &mut Dimensions::Random(rng))
+        Self::build(
+            kind,
+            &mut Dimensions::Random {
+                sizes: rng,
+                profiles: None,
+            },
+        )
+    }
+
+    /// [`FunctionalObject::random`] with the part profiles drawn too, from their own stream
+    /// (`sizes` draws the same dimensions either way).
+    pub fn random_with_profiles(
+        kind: FunctionalKind,
+        sizes: &mut SplitMix64,
+        profiles: &mut SplitMix64,
+    ) -> Result<Self> {
+        Self::build(
+            kind,
+            &mut Dimensions::Random {
+                sizes,
+                profiles: Some(profiles),
+            },
+        )
     }
 
     fn build(kind: FunctionalKind, dims: &mut Dimensions) -> Result<Self> {
@@ -79,17 +104,32 @@ impl FunctionalObject {
     }
 }
 
-/// Where the dimensions come from: the middle of each range, or a uniform draw.
+/// Where the dimensions come from: the middle of each range, or a uniform draw; the part
+/// profiles: the first of each, or a uniform draw from a stream of their own.
 enum Dimensions<'a> {
     Nominal,
-    Random(&'a mut SplitMix64),
+    Random {
+        sizes: &'a mut SplitMix64,
+        profiles: Option<&'a mut SplitMix64>,
+    },
 }
 
 impl Dimensions<'_> {
     fn draw(&mut self, lo: Real, hi: Real) -> Real {
         match self {
             Dimensions::Nominal => 0.5 * (lo + hi),
-            Dimensions::Random(rng) => rng.range(lo, hi),
+            Dimensions::Random { sizes, .. } => sizes.range(lo, hi),
+        }
+    }
+
+    /// A profile of a part (its cross-section), one of `n`.
+    fn profile(&mut self, n: usize) -> usize {
+        match self {
+            Dimensions::Random {
+                profiles: Some(rng),
+                ..
+            } => rng.below(n),
+            _ => 0,
         }
     }
 }
@@ -135,6 +175,10 @@ fn door_handle(d: &mut Dimensions) -> Result<FunctionalObject> {
     let lever_depth = d.draw(0.016, 0.02);
     let lever_height = d.draw(0.012, 0.018);
     let spindle_z = d.draw(0.45, 0.6) * height;
+    // Lever sets come with a round rose or a rectangular backplate, and with flat or round
+    // levers (EN 1906 covers both).
+    let backplate = d.profile(2) == 1;
+    let round_lever = d.profile(2) == 1;
     let face = -0.5 * thickness;
     // The spindle sits `backset` in from the free edge (+x); the lever points towards the hinge.
     let spindle_x = 0.5 * width - backset;
@@ -146,28 +190,47 @@ fn door_handle(d: &mut Dimensions) -> Result<FunctionalObject> {
             ObjectShape::cuboid(Vector::new(0.5 * width, 0.5 * thickness, 0.5 * height))?,
             at(0.0, 0.0, 0.5 * height),
         ),
-        part(
-            "rose",
-            false,
-            ObjectShape::cylinder(0.025, 0.005)?,
-            at(spindle_x, face - 0.005, spindle_z),
-        ),
+        if backplate {
+            // A 45 mm × 180 mm backplate, 8 mm proud of the leaf.
+            part(
+                "rose",
+                false,
+                ObjectShape::cuboid(Vector::new(0.0225, 0.004, 0.09))?,
+                at(spindle_x, face - 0.004, spindle_z),
+            )
+        } else {
+            part(
+                "rose",
+                false,
+                ObjectShape::cylinder(0.025, 0.005)?,
+                at(spindle_x, face - 0.005, spindle_z),
+            )
+        },
         part(
             "neck",
             false,
             ObjectShape::cylinder(0.009, 0.5 * projection)?,
             at(spindle_x, face - 0.5 * projection, spindle_z),
         ),
-        part(
-            "lever",
-            true,
-            ObjectShape::cuboid(Vector::new(
-                0.5 * lever_length,
-                0.5 * lever_depth,
-                0.5 * lever_height,
-            ))?,
-            at(spindle_x - 0.5 * lever_length + 0.009, lever_y, spindle_z),
-        ),
+        if round_lever {
+            part(
+                "lever",
+                true,
+                ObjectShape::cylinder(0.5 * lever_depth, 0.5 * lever_length)?,
+                along_x(spindle_x - 0.5 * lever_length + 0.009, lever_y, spindle_z),
+            )
+        } else {
+            part(
+                "lever",
+                true,
+                ObjectShape::cuboid(Vector::new(
+                    0.5 * lever_length,
+                    0.5 * lever_depth,
+                    0.5 * lever_height,
+                ))?,
+                at(spindle_x - 0.5 * lever_length + 0.009, lever_y, spindle_z),
+            )
+        },
     ];
     Ok(FunctionalObject {
         kind: FunctionalKind::DoorHandle,
@@ -190,6 +253,8 @@ fn drawer_pull(d: &mut Dimensions) -> Result<FunctionalObject> {
     let bar_length = d.draw(0.10, 0.16);
     let bar_radius = d.draw(0.005, 0.007);
     let standoff = d.draw(0.025, 0.035);
+    // Bar pulls are round or flat (rectangular) in section.
+    let flat_bar = d.profile(2) == 1;
     let face = -0.5 * depth;
     let z = 0.5 * height;
     let bar_y = face - standoff;
@@ -211,12 +276,21 @@ fn drawer_pull(d: &mut Dimensions) -> Result<FunctionalObject> {
         ),
         post(-post_x)?,
         post(post_x)?,
-        part(
-            "bar",
-            true,
-            ObjectShape::cylinder(bar_radius, 0.5 * bar_length)?,
-            along_x(0.0, bar_y, z),
-        ),
+        if flat_bar {
+            part(
+                "bar",
+                true,
+                ObjectShape::cuboid(Vector::new(0.5 * bar_length, bar_radius, 1.5 * bar_radius))?,
+                at(0.0, bar_y, z),
+            )
+        } else {
+            part(
+                "bar",
+                true,
+                ObjectShape::cylinder(bar_radius, 0.5 * bar_length)?,
+                along_x(0.0, bar_y, z),
+            )
+        },
     ];
     Ok(FunctionalObject {
         kind: FunctionalKind::DrawerPull,
@@ -237,6 +311,8 @@ fn kettle_handle(d: &mut Dimensions) -> Result<FunctionalObject> {
     let half_height = d.draw(0.07, 0.10);
     let grip_length = d.draw(0.09, 0.12);
     let clearance = d.draw(0.04, 0.05);
+    // Kettle grips are moulded flat-sided or round.
+    let round_grip = d.profile(2) == 1;
     let grip_x = radius + clearance + 0.01;
     let top = 2.0 * half_height - 0.015;
     let grip_z = top - 0.5 * grip_length;
@@ -259,12 +335,21 @@ fn kettle_handle(d: &mut Dimensions) -> Result<FunctionalObject> {
             along_z(0.0, 0.0, half_height),
         ),
         link(top)?,
-        part(
-            "handle",
-            true,
-            ObjectShape::cuboid(Vector::new(0.01, 0.0125, 0.5 * grip_length))?,
-            at(grip_x, 0.0, grip_z),
-        ),
+        if round_grip {
+            part(
+                "handle",
+                true,
+                ObjectShape::cylinder(0.011, 0.5 * grip_length)?,
+                along_z(grip_x, 0.0, grip_z),
+            )
+        } else {
+            part(
+                "handle",
+                true,
+                ObjectShape::cuboid(Vector::new(0.01, 0.0125, 0.5 * grip_length))?,
+                at(grip_x, 0.0, grip_z),
+            )
+        },
         link(top - grip_length)?,
         part(
             "spout",
@@ -334,6 +419,34 @@ mod tests {
                 }
                 assert!(object.functional_parts().count() >= 1);
             }
+        }
+    }
+
+    #[test]
+    fn drawn_profiles_stay_connected_and_keep_the_sizes_stream() {
+        for kind in FunctionalKind::ALL {
+            let (mut a, mut b) = (SplitMix64::new(9), SplitMix64::new(9));
+            let mut profiles = SplitMix64::new(10);
+            let mut kinds = std::collections::BTreeSet::new();
+            for _ in 0..20 {
+                let plain = FunctionalObject::random(kind, &mut a).unwrap();
+                let varied =
+                    FunctionalObject::random_with_profiles(kind, &mut b, &mut profiles).unwrap();
+                assert_eq!(plain.task.origin, varied.task.origin, "{kind:?}");
+                let f = varied.functional_parts().next().unwrap();
+                kinds.insert(varied.parts[f].shape.kind());
+                for (i, p) in varied.parts.iter().enumerate() {
+                    let nearest = varied
+                        .parts
+                        .iter()
+                        .enumerate()
+                        .filter(|(j, _)| *j != i)
+                        .map(|(_, q)| distance(p, q))
+                        .fold(Real::INFINITY, Real::min);
+                    assert!(nearest < 5e-4, "{kind:?} {} floats", p.name);
+                }
+            }
+            assert_eq!(kinds.len(), 2, "{kind:?}: {kinds:?}");
         }
     }
 

@@ -35,7 +35,9 @@ use grasp_core::task::TaskKind;
 
 use crate::eval::pr_curve::{PrCurve, ScoredScene};
 use crate::eval::task_judge::{TaskJudge, TaskOutcome, TaskVerdict};
-use crate::scene::{GeneratorConfig, NoiseLevel, example_config, generate_functional, render};
+use crate::scene::{
+    GeneratorConfig, NoiseLevel, example_config, generate_functional_varied, render,
+};
 
 /// Scene seeds are `SEED_BASE + 10 000 · task + index`: 800 000–829 999, never a training scene
 /// (≥ 1 000 000) nor one of the quality set (500 000–700 004).
@@ -147,7 +149,8 @@ fn judge<'a>(scene: &'a Scene, truth: &FunctionalTruth) -> Result<TaskJudge<'a>>
     )
 }
 
-/// Scene `index` of `kind`, deterministic: [`generate_functional`] with the example scenes'
+/// Scene `index` of `kind`, deterministic: [`generate_functional_varied`] (part profiles drawn
+/// too) with the example scenes'
 /// camera ranges ([`example_config`]: low cameras for the lever and the bar, 35–50° for the
 /// kettle), 0–[`MAX_DISTRACTORS`] primitives beside it, rendered at its noise level.
 pub fn build_scene(kind: FunctionalKind, index: usize, config: &BenchConfig) -> Result<BenchScene> {
@@ -166,7 +169,7 @@ pub fn build_scene(kind: FunctionalKind, index: usize, config: &BenchConfig) -> 
         objects: (wanted.max(1), wanted.max(1)),
         ..example_config(kind)
     };
-    let mut fs = generate_functional(seed, kind, &generator)?;
+    let mut fs = generate_functional_varied(seed, kind, &generator)?;
     let parts = fs.part_labels.len();
     if wanted == 0 {
         fs.scene.objects.truncate(parts);

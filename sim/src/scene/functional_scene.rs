@@ -66,8 +66,33 @@ pub fn generate_functional(
     kind: FunctionalKind,
     config: &GeneratorConfig,
 ) -> Result<FunctionalScene> {
+    build(seed, kind, config, false)
+}
+
+/// [`generate_functional`] with the part profiles drawn as well (flat or round lever, rose or
+/// backplate, round or flat bar, flat or round grip: [`FunctionalObject::random_with_profiles`]);
+/// everything else is the same scene.
+pub fn generate_functional_varied(
+    seed: u64,
+    kind: FunctionalKind,
+    config: &GeneratorConfig,
+) -> Result<FunctionalScene> {
+    build(seed, kind, config, true)
+}
+
+fn build(
+    seed: u64,
+    kind: FunctionalKind,
+    config: &GeneratorConfig,
+    varied: bool,
+) -> Result<FunctionalScene> {
     let mut rng = SplitMix64::new(seed ^ 0x5eed_f00c_7a11_0000);
-    let object = FunctionalObject::random(kind, &mut rng)?;
+    let object = if varied {
+        let mut profiles = SplitMix64::new(seed ^ 0x9e0f_11e5_0000_0000);
+        FunctionalObject::random_with_profiles(kind, &mut rng, &mut profiles)?
+    } else {
+        FunctionalObject::random(kind, &mut rng)?
+    };
     let yaw = rng.range(-MAX_OBJECT_YAW, MAX_OBJECT_YAW);
     // Set back from the table center (+y) so that clutter can stand in front of it.
     let object_pose = Pose::from_parts(

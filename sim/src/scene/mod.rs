@@ -15,7 +15,7 @@ pub mod ycb;
 
 pub use functional_example::{ExampleFiles, build_example, example_config};
 pub use functional_model::{object_model_id, object_model_json};
-pub use functional_scene::{FunctionalScene, generate_functional};
+pub use functional_scene::{FunctionalScene, generate_functional, generate_functional_varied};
 pub use generate::{GeneratorConfig, ObjectSource, generate, generate_with};
 pub use noise::{NoiseLevel, NoiseParams};
 pub use occlusion::{OCCLUSION_LEVELS, OcclusionVariant, occlusion_series};
