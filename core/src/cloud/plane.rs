@@ -32,7 +32,22 @@ pub struct RansacConfig {
     pub max_tilt_from: Option<(UnitVector, Real)>,
     /// Points the hypotheses are scored on (all of them when the cloud is smaller).
     pub score_sample: usize,
+    /// A hypothesis with more than this fraction of the scored points [`BEHIND_NEAR`] to
+    /// [`BEHIND_FAR`] beyond it (on the side away from the camera) supports nothing and is not
+    /// the table. A door leaf or a cabinet front seen by a low camera is often the dominant
+    /// plane of its view (the shipped door example: 16 000 of 30 000 points on the leaf, 12 000 on
+    /// the table), and the table behind it leaves 26 % of the points more than 2 cm beyond it;
+    /// the true table has none there.
+    pub max_behind_fraction: Real,
 }
+
+/// Nearest distance (m) beyond a plane that counts against it as a support: depth noise
+/// (σ = 3 mm at 0.7 m, growing with depth², 14 mm at 1.5 m) keeps a table's own points nearer.
+pub const BEHIND_NEAR: Real = 0.05;
+
+/// Farthest distance (m) beyond a plane that counts against it: a floor seen past a worktable's
+/// edge lies 0.6 m or more below it, and does not.
+pub const BEHIND_FAR: Real = 0.4;
 
 impl Default for RansacConfig {
     fn default() -> Self {
@@ -43,6 +58,7 @@ impl Default for RansacConfig {
             confidence: 0.999,
             max_tilt_from: None,
             score_sample: 20_000,
+            max_behind_fraction: 0.05,
         }
     }
 }
@@ -73,6 +89,11 @@ impl RansacConfig {
             Some((
                 "max_tilt_from",
                 format!("tilt must be in [0, π/2] rad and up finite, got {tilt} rad"),
+            ))
+        } else if !(0.0..=1.0).contains(&self.max_behind_fraction) {
+            Some((
+                "max_behind_fraction",
+                format!("must be in [0, 1], got {}", self.max_behind_fraction),
             ))
         } else if self.score_sample < 3 {
             Some((
@@ -116,7 +137,12 @@ pub fn fit_table_plane(
     };
 
     let m = sample.len();
-    let mut best: Option<(Plane, usize)> = None;
+    let max_behind = config.max_behind_fraction * m as Real;
+    let min_inliers = config.min_inlier_fraction * m as Real;
+    // The best hypothesis that supports (nothing lies beyond it), and the best of any; the
+    // latter answers only when no hypothesis supports (a cloud with points all around).
+    let mut supporting: Option<(Plane, usize)> = None;
+    let mut any: Option<(Plane, usize)> = None;
     let mut needed = config.max_iterations;
     let mut iteration = 0;
     while iteration < needed.min(config.max_iterations) {
@@ -130,12 +156,24 @@ pub fn fit_table_plane(
             continue;
         }
         let count = sample.count_inliers(&plane, t);
-        if best.is_none_or(|(_, n)| count > n) {
-            best = Some((plane, count));
+        let better = |best: &Option<(Plane, usize)>| best.is_none_or(|(_, n)| count > n);
+        // The adaptive count follows the supporting hypotheses only: a dominant plane that
+        // supports nothing (the leaf) must not stop the search before the table is drawn.
+        if better(&any) {
+            any = Some((plane, count));
+        }
+        // A support must hold the table's share of the points (a plane along the cloud's far
+        // boundary supports everything and holds nothing); its test costs a pass too, so it
+        // runs only on a would-be best.
+        if better(&supporting)
+            && count as Real >= min_inliers
+            && sample.count_behind(&plane.facing(viewpoint)) as Real <= max_behind
+        {
+            supporting = Some((plane, count));
             needed = adaptive_iterations(count as Real / m as Real, config.confidence);
         }
     }
-    let Some((mut plane, _)) = best else {
+    let Some((mut plane, _)) = supporting.or(any) else {
         return Ok(None);
     };
 
@@ -310,6 +348,21 @@ impl ScoreSample {
         Point::new(self.xs[i], self.ys[i], self.zs[i])
     }
 
+    /// Points from [`BEHIND_NEAR`] to [`BEHIND_FAR`] on the far side of `plane` (its normal
+    /// faces the camera).
+    fn count_behind(&self, plane: &Plane) -> usize {
+        let (nx, ny, nz, d) = (plane.normal.x, plane.normal.y, plane.normal.z, plane.d);
+        self.xs
+            .iter()
+            .zip(&self.ys)
+            .zip(&self.zs)
+            .map(|((&x, &y), &z)| {
+                let depth = -(nx * x + ny * y + nz * z + d);
+                usize::from((BEHIND_NEAR..=BEHIND_FAR).contains(&depth))
+            })
+            .sum()
+    }
+
     fn count_inliers(&self, plane: &Plane, t: Real) -> usize {
         let (nx, ny, nz, d) = (plane.normal.x, plane.normal.y, plane.normal.z, plane.d);
         self.xs
@@ -429,10 +482,11 @@ mod tests {
             0,
             0.002,
         );
+        // The table ends before the wall (x < 0.25): nothing lies behind the wall.
         points.extend(scene(
             &mut rng,
             &Vector::z(),
-            &Point::new(0.0, 0.0, 1.2),
+            &Point::new(-0.25, 0.0, 1.2),
             1500,
             0,
             0.002,
@@ -454,6 +508,47 @@ mod tests {
             .unwrap();
         assert!(table.plane.normal.z < -0.999);
         assert!((table.plane.signed_distance(&Point::new(0.0, 0.0, 1.2))).abs() < 0.002);
+    }
+
+    #[test]
+    fn a_larger_plane_with_the_table_behind_it_is_not_the_table() {
+        // A door leaf facing the camera (z = 1, standing on the table: y from −0.8 to 0.2) and
+        // the table (y = 0.2, z from 0.7 to 1.7): a third of the table lies behind the leaf.
+        let mut rng = SplitMix64::new(5);
+        let mut points = scene(
+            &mut rng,
+            &Vector::z(),
+            &Point::new(0.0, -0.3, 1.0),
+            3000,
+            0,
+            0.002,
+        );
+        points.extend(scene(
+            &mut rng,
+            &Vector::y(),
+            &Point::new(0.0, 0.2, 1.2),
+            1500,
+            0,
+            0.002,
+        ));
+        let fit = fit_table_plane(
+            &points,
+            &RansacConfig::default(),
+            &Point::origin(),
+            &mut rng,
+        )
+        .unwrap()
+        .unwrap();
+        assert!(fit.plane.normal.y.abs() > 0.999, "{:?}", fit.plane);
+        // Without the support test the leaf, the larger plane, wins.
+        let config = RansacConfig {
+            max_behind_fraction: 1.0,
+            ..RansacConfig::default()
+        };
+        let leaf = fit_table_plane(&points, &config, &Point::origin(), &mut rng)
+            .unwrap()
+            .unwrap();
+        assert!(leaf.plane.normal.z.abs() > 0.999, "{:?}", leaf.plane);
     }
 
     #[test]

@@ -47,8 +47,7 @@ const EXAMPLES: [Example; 3] = [
 
 /// The plan request of an example: its cloud, its task, and its support plane from the scene
 /// file (a robot knows its floor or table; the door example's camera, low in front of the door
-/// as a robot's would be, sees more leaf than table, and RANSAC's dominant plane is then the leaf:
-/// `without_the_support_plane_the_door_is_not_registered`).
+/// as a robot's would be, sees more leaf than table: `without_the_support_plane_the_door_is_still_registered`).
 fn request(example: &Example) -> PlanRequest {
     let (scene, _) = Scene::from_json(example.scene).unwrap();
     let mut r = PlanRequest::new(CloudInput::Ply(example.ply.to_vec()));
@@ -285,19 +284,23 @@ fn an_untrusted_registration_returns_no_grasp_and_says_why() {
 }
 
 #[test]
-fn without_the_support_plane_the_door_is_not_registered() {
+fn without_the_support_plane_the_door_is_still_registered() {
     let pipeline = Pipeline::default();
     let mut r = request(&EXAMPLES[0]);
-    r.table = None;
+    let given = r.table.take().unwrap();
     let response = pipeline.plan(&r).unwrap();
+    // The leaf is the view's largest plane, but the table continues behind it: RANSAC keeps
+    // the plane that supports the scene (`cloud::plane`), which is the table.
+    let table = response.table.expect("a table plane");
+    let angle = table
+        .normal
+        .angle(&given.facing(&r.viewpoint).normal)
+        .to_degrees();
+    assert!(angle < 1.0, "the table found is {angle}° off the true one");
     let task = response.task.as_ref().unwrap();
-    // RANSAC took the leaf for the table: what is left of the door does not hold its lever.
-    let reason = task.unresolved.as_deref().unwrap();
-    assert!(
-        reason.contains("door_lever") && reason.contains("fitness"),
-        "{reason}"
-    );
-    assert!(task.frame.is_none() && response.grasps.is_empty());
+    assert_eq!(task.source, Some(FrameSource::Registration), "{task:?}");
+    assert!(!response.grasps.is_empty(), "{:?}", response.rejected);
+    check_against_truth(&EXAMPLES[0], &response);
 }
 
 #[test]

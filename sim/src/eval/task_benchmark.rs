@@ -9,8 +9,7 @@
 //! small scene per task.
 //!
 //! What every arm gets: the whole rendered cloud (camera frame, camera at the origin), the
-//! table plane (a robot knows its table; the door's low camera sees more leaf than table and
-//! RANSAC would take the leaf for it, `task::tests`), the same seed, up to
+//! table plane (a robot knows its table; RANSAC finds it too, `task::tests`), the same seed, up to
 //! `max_grasps` grasps. The robot check is off in every arm: the scenes' cameras are drawn around
 //! the object, and no UR5 placement belongs to them.
 
