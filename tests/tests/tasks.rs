@@ -160,10 +160,9 @@ async fn the_plain_task_words_plan_as_their_kinds_over_both_transports() {
 #[tokio::test]
 async fn an_untrusted_registration_is_no_grasp_and_a_reason_not_an_error() {
     let s = server();
-    let ex = example(FunctionalKind::DoorHandle);
-    let mut request = ex.rest_request();
-    // Without the support plane RANSAC takes the door leaf for the table.
-    request.as_object_mut().unwrap().remove("table");
+    // The door's lever registered in a scene with no door: a box on a table.
+    let mut request = grasp_e2e::scene::rest_request(&grasp_e2e::scene::box_on_table(), 3);
+    request["task"] = json!({"kind": "door_handle"});
     request["return_rejected"] = json!(true);
     let (status, body) = rest_plan(&s, request.to_string()).await;
     assert_eq!(status, 200, "{body}");
