@@ -33,8 +33,25 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '401':
+          description: The server requires a bearer token and the call lacks it or presents another
+          headers:
+            WWW-Authenticate:
+              schema:
+                type: string
+              description: '`Bearer realm="graspd"`'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '404':
           description: An object_id the server does not know
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '408':
+          description: The body arrived below 500 bytes a second after the client timeout
           content:
             application/json:
               schema:
@@ -64,6 +81,9 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+      security:
+      - {}
+      - bearer: []
   /healthz:
     get:
       tags:
@@ -128,6 +148,23 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '401':
+          description: The server requires a bearer token and the call lacks it or presents another
+          headers:
+            WWW-Authenticate:
+              schema:
+                type: string
+              description: '`Bearer realm="graspd"`'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '408':
+          description: The body arrived below 500 bytes a second after the client timeout
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '413':
           description: Body or cloud over the documented limits
           content:
@@ -159,6 +196,9 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+      security:
+      - {}
+      - bearer: []
   /readyz:
     get:
       tags:
@@ -203,8 +243,25 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '401':
+          description: The server requires a bearer token and the call lacks it or presents another
+          headers:
+            WWW-Authenticate:
+              schema:
+                type: string
+              description: '`Bearer realm="graspd"`'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '404':
           description: Unknown model_id
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
+        '408':
+          description: The body arrived below 500 bytes a second after the client timeout
           content:
             application/json:
               schema:
@@ -234,6 +291,9 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+      security:
+      - {}
+      - bearer: []
 components:
   schemas:
     AngleError:
@@ -1771,3 +1831,8 @@ components:
           maxItems: 3
           minItems: 3
       additionalProperties: false
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: '`Authorization: Bearer <token>` when graspd runs with --auth-token-file or GRASPD_AUTH_TOKEN'

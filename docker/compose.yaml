@@ -11,12 +11,13 @@ services:
       # One plan per core: graspd's default admission limit is the CPU count it sees, which in
       # a container is the host's; set it to the cores each replica may use.
       GRASPD_MAX_CONCURRENT_PLANS: ${GRASPD_MAX_CONCURRENT_PLANS:-2}
-      # Serve on for 2 s after SIGTERM with readiness down, then drain for up to 20 s.
+      # Serve on for 2 s after SIGTERM with readiness down, then drain for up to 35 s (≥ the
+      # 30 s request timeout).
       GRASPD_SHUTDOWN_DELAY: "2"
-      GRASPD_SHUTDOWN_GRACE: "20"
+      GRASPD_SHUTDOWN_GRACE: "35"
       GRASPD_LOG_FORMAT: json
       RUST_LOG: warn
-    stop_grace_period: 30s
+    stop_grace_period: 40s
     healthcheck:
       test: ["CMD", "/usr/local/bin/graspd-healthcheck"]
       interval: 2s

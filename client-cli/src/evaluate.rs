@@ -113,21 +113,24 @@ pub async fn run(args: &EvaluateArgs) -> Result<EvaluateResponse> {
     if args.server.grpc {
         let message =
             pb::EvaluateRequest::try_from(request).map_err(|e| anyhow!("invalid request: {e}"))?;
-        let mut client = pb::grasp_planner_client::GraspPlannerClient::connect(url.to_owned())
+        let access = &args.server.access;
+        let mut client =
+            pb::grasp_planner_client::GraspPlannerClient::new(access.grpc_channel(url).await?)
+                .max_decoding_message_size(usize::MAX)
+                .max_encoding_message_size(usize::MAX);
+        let response = client
+            .evaluate(access.authorize_grpc(message)?)
             .await
-            .map_err(|e| anyhow!("cannot reach graspd at {url}: {e}"))?
-            .max_decoding_message_size(usize::MAX)
-            .max_encoding_message_size(usize::MAX);
-        let response = client.evaluate(message).await.map_err(|s| {
-            anyhow!(
-                "graspd refused the request ({:?}): {}",
-                s.code(),
-                s.message()
-            )
-        })?;
+            .map_err(|s| {
+                anyhow!(
+                    "graspd refused the request ({:?}): {}",
+                    s.code(),
+                    s.message()
+                )
+            })?;
         EvaluateResponse::try_from(response.into_inner()).map_err(|e| anyhow!("{e}"))
     } else {
-        rest_post(url, "/evaluate", &request).await
+        rest_post(&args.server.access, url, "/evaluate", &request).await
     }
 }
 

@@ -4,6 +4,7 @@
 //! The file's bytes are sent as they are (`ply_b64`, `pcd_b64`, or JSON points): the server
 //! parses PLY and PCD, so the CLI and the server cannot disagree about a format.
 
+mod access;
 mod bench;
 mod evaluate;
 mod load;
@@ -72,6 +73,8 @@ pub struct ServerArgs {
     /// Print the response as JSON (the REST shape, whichever transport).
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub access: access::Access,
 }
 
 impl ServerArgs {

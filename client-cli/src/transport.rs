@@ -10,6 +10,7 @@ use grasp_api::pb;
 use grasp_api::rest as dto;
 
 use crate::PlanArgs;
+use crate::access::Access;
 
 /// The cloud file, as the request will carry it.
 pub enum CloudFile {
@@ -105,20 +106,20 @@ async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         prefer_low_energy: None,
         return_rejected: None,
     };
-    rest_post(url, "/plan", &request).await
+    rest_post(&args.server.access, url, "/plan", &request).await
 }
 
 /// POSTs `request` as JSON to `path`; a refusal becomes an error with the server's code and
 /// message.
 pub async fn rest_post<Req: serde::Serialize, Resp: serde::de::DeserializeOwned>(
+    access: &Access,
     url: &str,
     path: &str,
     request: &Req,
 ) -> Result<Resp> {
     let endpoint = format!("{}{path}", url.trim_end_matches('/'));
-    let response = reqwest::Client::new()
-        .post(&endpoint)
-        .json(request)
+    let response = access
+        .authorize_rest(access.rest_client(None)?.post(&endpoint).json(request))
         .send()
         .await
         .map_err(|e| anyhow!("cannot reach graspd at {endpoint}: {e}"))?;
@@ -166,17 +167,20 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         seed: args.seed.unwrap_or(0),
         ..Default::default()
     };
-    let mut client = pb::grasp_planner_client::GraspPlannerClient::connect(url.to_owned())
+    let access = &args.server.access;
+    let mut client =
+        pb::grasp_planner_client::GraspPlannerClient::new(access.grpc_channel(url).await?)
+            .max_decoding_message_size(usize::MAX);
+    let response = client
+        .plan(access.authorize_grpc(request)?)
         .await
-        .map_err(|e| anyhow!("cannot reach graspd at {url}: {e}"))?
-        .max_decoding_message_size(usize::MAX);
-    let response = client.plan(request).await.map_err(|s| {
-        anyhow!(
-            "graspd refused the request ({:?}): {}",
-            s.code(),
-            s.message()
-        )
-    })?;
+        .map_err(|s| {
+            anyhow!(
+                "graspd refused the request ({:?}): {}",
+                s.code(),
+                s.message()
+            )
+        })?;
     dto::PlanResponse::try_from(response.into_inner())
         .map_err(|e| anyhow!("graspd's gRPC response: {e}"))
 }

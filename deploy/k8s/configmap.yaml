@@ -13,9 +13,9 @@ data:
   GRASPD_MAX_CONCURRENT_PLANS: "2"
   GRASPD_REQUEST_TIMEOUT: "30"
   # After SIGTERM: readiness and gRPC health NOT_SERVING while still serving for 2 s (clients
-  # that health-check over gRPC move away), then at most 20 s to drain.
+  # that health-check over gRPC move away), then at most 35 s to drain (≥ the request timeout).
   GRASPD_SHUTDOWN_DELAY: "2"
-  GRASPD_SHUTDOWN_GRACE: "20"
+  GRASPD_SHUTDOWN_GRACE: "35"
   GRASPD_OBJECTS_DIR: "/opt/graspd/models/objects"
   GRASPD_LOG_FORMAT: "json"
   RUST_LOG: "info"

@@ -23,8 +23,9 @@ spec:
         prometheus.io/port: "8080"
         prometheus.io/path: /metrics
     spec:
-      # preStop (5 s) + graspd's shutdown delay (2 s) + drain (20 s), with margin.
-      terminationGracePeriodSeconds: 35
+      # preStop (5 s) + graspd's shutdown delay (2 s) + drain (35 s, ≥ the 30 s request
+      # timeout), with margin.
+      terminationGracePeriodSeconds: 45
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001

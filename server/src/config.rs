@@ -6,10 +6,19 @@ use std::time::Duration;
 
 use clap::{Parser, ValueEnum};
 
+use crate::transport::auth::BearerToken;
+use crate::transport::tls::TlsFiles;
+
 /// Largest REST request body and gRPC request message, in bytes: 64 MiB. A cloud of the core's
 /// default limit of 2,000,000 points is 24 MB as f32 (32 MB as base64), well under it; the same
 /// limit on both transports means a request that fits one fits the other.
 pub const DEFAULT_MAX_BODY_BYTES: usize = 64 * 1024 * 1024;
+
+/// Connections each port holds open at once by default. Open connections cost a file descriptor
+/// and a few kilobytes each, not a plan slot (admission bounds the work), so the cap is set
+/// where a thousand slow or idle clients still leave room, within the common 1 048 576 or
+/// 65 536 descriptors of a container (two ports: 8 192).
+pub const DEFAULT_MAX_CONNECTIONS: usize = 4096;
 
 #[derive(Debug, Clone, Parser)]
 #[command(
@@ -48,8 +57,10 @@ pub struct Config {
     /// Default 0: close at once.
     #[arg(long, env = "GRASPD_SHUTDOWN_DELAY", default_value = "0", value_parser = grasp_api::fields::parse_seconds)]
     pub shutdown_delay: Duration,
-    /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds.
-    #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "10", value_parser = grasp_api::fields::parse_seconds)]
+    /// Longest the servers drain in-flight requests after SIGTERM/SIGINT, in seconds; at least
+    /// the request timeout, so that a request admitted just before the signal can finish.
+    /// Past it graspd exits non-zero, as it does at a second signal.
+    #[arg(long, env = "GRASPD_SHUTDOWN_GRACE", default_value = "35", value_parser = grasp_api::fields::parse_seconds)]
     pub shutdown_grace: Duration,
     /// Directory of the object models `/evaluate` may name by `object_id` (`<id>.json`, format
     /// `graspd-object/1`). Default: `models/objects` under the working directory if it exists,
@@ -77,6 +88,48 @@ pub struct Config {
     /// Log line format.
     #[arg(long, env = "GRASPD_LOG_FORMAT", value_enum, default_value_t = LogFormat::Pretty)]
     pub log_format: LogFormat,
+    /// Connections each port holds open at once; further ones wait in the listen backlog until
+    /// one closes.
+    #[arg(long, env = "GRASPD_MAX_CONNECTIONS", default_value_t = DEFAULT_MAX_CONNECTIONS)]
+    pub max_connections: usize,
+    /// Seconds a client has for its TLS handshake and for each request's headers (an idle REST
+    /// keep-alive connection is closed after it), and a REST body's head start before it must
+    /// average 500 bytes a second (408 below that).
+    #[arg(long, env = "GRASPD_CLIENT_TIMEOUT", default_value = "20", value_parser = grasp_api::fields::parse_seconds)]
+    pub client_timeout: Duration,
+    /// PEM certificate chain (server certificate first): both ports serve TLS only. Needs
+    /// --tls-key.
+    #[arg(long, env = "GRASPD_TLS_CERT", requires = "tls_key")]
+    pub tls_cert: Option<PathBuf>,
+    /// PEM private key of --tls-cert.
+    #[arg(long, env = "GRASPD_TLS_KEY", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
+    /// PEM certificates of a CA: gRPC callers must present a client certificate it signed.
+    #[arg(long, env = "GRASPD_TLS_CLIENT_CA", requires = "tls_cert")]
+    pub tls_client_ca: Option<PathBuf>,
+    /// File holding the bearer token that plan, evaluate and register (REST and gRPC) require
+    /// as `Authorization: Bearer <token>`; health, readiness, metrics and the contract stay
+    /// open.
+    #[arg(long, env = "GRASPD_AUTH_TOKEN_FILE", conflicts_with = "auth_token", value_parser = parse_token_file)]
+    pub auth_token_file: Option<BearerToken>,
+    /// The bearer token itself (prefer the environment or the file: a command line is visible
+    /// to every user of the machine).
+    #[arg(long, env = "GRASPD_AUTH_TOKEN", hide_env_values = true, value_parser = parse_token)]
+    pub auth_token: Option<BearerToken>,
+    /// Serve `/metrics` (Prometheus text); off, it is a 404.
+    #[arg(long, env = "GRASPD_METRICS", default_value_t = true, action = clap::ArgAction::Set)]
+    pub metrics: bool,
+    /// Serve gRPC server reflection (what grpcurl and Postman use to list the methods).
+    #[arg(long, env = "GRASPD_REFLECTION", default_value_t = true, action = clap::ArgAction::Set)]
+    pub reflection: bool,
+}
+
+fn parse_token(value: &str) -> Result<BearerToken, String> {
+    BearerToken::new(value).map_err(|e| format!("{e:#}"))
+}
+
+fn parse_token_file(path: &str) -> Result<BearerToken, String> {
+    BearerToken::from_file(std::path::Path::new(path)).map_err(|e| format!("{e:#}"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -98,7 +151,7 @@ impl Config {
             max_queue_wait: Duration::from_secs(1),
             request_timeout: Duration::from_secs(30),
             shutdown_delay: Duration::ZERO,
-            shutdown_grace: Duration::from_secs(10),
+            shutdown_grace: Duration::from_secs(35),
             // The repository's object models, wherever the test runs from.
             objects_dir: Some(PathBuf::from(concat!(
                 env!("CARGO_MANIFEST_DIR"),
@@ -110,7 +163,32 @@ impl Config {
             log_format: LogFormat::Pretty,
             // In-process test servers start by the dozen; each builds only what it is asked for.
             warm_models: false,
+            max_connections: DEFAULT_MAX_CONNECTIONS,
+            client_timeout: Duration::from_secs(20),
+            tls_cert: None,
+            tls_key: None,
+            tls_client_ca: None,
+            auth_token_file: None,
+            auth_token: None,
+            metrics: true,
+            reflection: true,
         }
+    }
+
+    /// The TLS files, when both ports serve TLS.
+    pub fn tls_files(&self) -> Option<TlsFiles> {
+        Some(TlsFiles {
+            cert: self.tls_cert.clone()?,
+            key: self.tls_key.clone()?,
+            client_ca: self.tls_client_ca.clone(),
+        })
+    }
+
+    /// The bearer token the working calls require, if any.
+    pub fn bearer_token(&self) -> Option<BearerToken> {
+        self.auth_token
+            .clone()
+            .or_else(|| self.auth_token_file.clone())
     }
 }
 
@@ -191,5 +269,30 @@ mod tests {
         assert!(c.load_objects().is_err(), "an explicit directory must load");
         let library = Config::local().load_objects().unwrap();
         assert!(library.get("test_box").is_ok());
+    }
+
+    #[test]
+    fn tls_needs_both_files_and_a_token_must_be_well_formed() {
+        assert!(Config::try_parse_from(["graspd", "--tls-cert", "c.pem"]).is_err());
+        assert!(Config::try_parse_from(["graspd", "--tls-key", "k.pem"]).is_err());
+        let c = Config::try_parse_from(["graspd", "--tls-cert", "c.pem", "--tls-key", "k.pem"])
+            .unwrap();
+        assert_eq!(c.tls_files().unwrap().cert, PathBuf::from("c.pem"));
+        assert!(
+            Config::try_parse_from(["graspd"])
+                .unwrap()
+                .tls_files()
+                .is_none()
+        );
+        assert!(Config::try_parse_from(["graspd", "--auth-token", "short"]).is_err());
+        let c = Config::try_parse_from(["graspd", "--auth-token", "0123456789abcdef0123"]).unwrap();
+        assert!(c.bearer_token().is_some());
+        assert!(
+            !format!("{c:?}").contains("0123456789abcdef"),
+            "the token is not printed"
+        );
+        let e =
+            Config::try_parse_from(["graspd", "--auth-token-file", "/nonexistent"]).unwrap_err();
+        assert!(e.to_string().contains("/nonexistent"), "{e}");
     }
 }

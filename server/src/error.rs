@@ -20,6 +20,10 @@ pub enum ErrorKind {
     /// Too many plans in flight, or not ready yet.
     Overloaded,
     Timeout,
+    /// The call lacks the bearer token the server requires, or presents another.
+    Unauthenticated,
+    /// The client sent its request too slowly (REST body below the minimum rate).
+    RequestTimeout,
     Internal,
 }
 
@@ -78,6 +82,8 @@ impl ServiceError {
             ErrorKind::Unprocessable => StatusCode::UNPROCESSABLE_ENTITY,
             ErrorKind::Overloaded => StatusCode::SERVICE_UNAVAILABLE,
             ErrorKind::Timeout => StatusCode::GATEWAY_TIMEOUT,
+            ErrorKind::Unauthenticated => StatusCode::UNAUTHORIZED,
+            ErrorKind::RequestTimeout => StatusCode::REQUEST_TIMEOUT,
             ErrorKind::Internal => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
@@ -90,6 +96,8 @@ impl ServiceError {
             ErrorKind::Unprocessable => tonic::Code::FailedPrecondition,
             ErrorKind::Overloaded => tonic::Code::Unavailable,
             ErrorKind::Timeout => tonic::Code::DeadlineExceeded,
+            ErrorKind::Unauthenticated => tonic::Code::Unauthenticated,
+            ErrorKind::RequestTimeout => tonic::Code::DeadlineExceeded,
             ErrorKind::Internal => tonic::Code::Internal,
         }
     }
@@ -136,6 +144,13 @@ impl IntoResponse for ServiceError {
             },
         };
         let mut response = (status, Json(body)).into_response();
+        if self.kind == ErrorKind::Unauthenticated {
+            // RFC 6750 §3: a 401 names the scheme the resource expects.
+            response.headers_mut().insert(
+                header::WWW_AUTHENTICATE,
+                HeaderValue::from_static(r#"Bearer realm="graspd""#),
+            );
+        }
         if let Some(after) = self.retry_after {
             // RFC 9110 §10.2.3: delay-seconds, a non-negative integer.
             let seconds = after.as_secs_f64().ceil() as u64;

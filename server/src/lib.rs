@@ -11,6 +11,7 @@ pub mod model;
 mod request_id;
 pub mod rest;
 pub mod service;
+pub mod transport;
 
 use std::future::Future;
 use std::sync::Arc;
@@ -20,7 +21,6 @@ use anyhow::Context;
 use grasp_core::pipeline::{Limits, Pipeline};
 use tokio::net::TcpListener;
 use tokio::sync::watch;
-use tokio_stream::wrappers::TcpListenerStream;
 use tonic_health::ServingStatus;
 
 pub use config::{Config, LogFormat};
@@ -28,6 +28,7 @@ pub use request_id::REQUEST_ID_HEADER;
 
 use crate::metrics::Metrics;
 use crate::service::GraspService;
+use crate::transport::connections::ConnectionLimit;
 
 /// Streams one gRPC connection may have open at once: far above what the admission queue lets
 /// run (`max_concurrent_plans` + `max_queued_plans`), far below what would let one client hold
@@ -37,8 +38,6 @@ pub const GRPC_MAX_STREAMS_PER_CONNECTION: u32 = 64;
 pub const GRPC_KEEPALIVE_INTERVAL: Duration = Duration::from_secs(30);
 /// How long a keepalive PING may go unanswered before the connection is closed.
 pub const GRPC_KEEPALIVE_TIMEOUT: Duration = Duration::from_secs(10);
-/// TCP keepalive on gRPC connections.
-pub const TCP_KEEPALIVE: Duration = Duration::from_secs(60);
 
 /// Runs both servers until `shutdown` resolves, then: readiness and gRPC health go NOT_SERVING,
 /// both keep serving for `config.shutdown_delay`, then stop accepting and drain in-flight
@@ -53,6 +52,21 @@ pub async fn serve(
 ) -> anyhow::Result<()> {
     let http_addr = http_listener.local_addr()?;
     let grpc_addr = grpc_listener.local_addr()?;
+    // Certificates and the token are checked before anything loads: a typo fails at once.
+    let tls = config.tls_files();
+    let http_tls = tls
+        .as_ref()
+        .map(transport::tls::http_acceptor)
+        .transpose()?;
+    let grpc_tls = tls.as_ref().map(transport::tls::grpc_config).transpose()?;
+    let token = config.bearer_token();
+    if config.shutdown_grace < config.request_timeout {
+        tracing::warn!(
+            grace_s = config.shutdown_grace.as_secs_f64(),
+            request_timeout_s = config.request_timeout.as_secs_f64(),
+            "the shutdown grace is shorter than the request timeout: a restart may cut requests off"
+        );
+    }
     let metrics = Arc::new(Metrics::default());
     let objects = config
         .load_objects()
@@ -72,10 +86,15 @@ pub async fn serve(
 
     let (health, health_service) = tonic_health::server::health_reporter();
     set_health(&health, ServingStatus::NotServing).await;
-    let reflection = tonic_reflection::server::Builder::configure()
-        .register_encoded_file_descriptor_set(grasp_api::FILE_DESCRIPTOR_SET)
-        .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
-        .build_v1()
+    let reflection = config
+        .reflection
+        .then(|| {
+            tonic_reflection::server::Builder::configure()
+                .register_encoded_file_descriptor_set(grasp_api::FILE_DESCRIPTOR_SET)
+                .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+                .build_v1()
+        })
+        .transpose()
         .context("building the reflection service")?;
 
     let (stop_tx, stop_rx) = watch::channel(false);
@@ -87,32 +106,50 @@ pub async fn serve(
     let app = rest::router(rest::AppState {
         service: service.clone(),
         max_body_bytes: config.max_body_bytes,
+        client_timeout: config.client_timeout,
+        token: token.clone(),
+        metrics: config.metrics,
     });
-    let mut http = tokio::spawn(
-        axum::serve(http_listener, app)
-            .with_graceful_shutdown(stopped(stop_rx.clone()))
-            .into_future(),
+    let http_serving = transport::http::serve(
+        http_listener,
+        ConnectionLimit::new(config.max_connections, config.client_timeout),
+        http_tls,
+        config.client_timeout,
+        app,
+        stopped(stop_rx.clone()),
     );
-    let planner = grpc::Planner::server(service.clone(), config.max_body_bytes);
-    let mut grpc = tokio::spawn(
-        tonic::transport::Server::builder()
-            // One connection may not open streams without bound: a client multiplexing more
-            // calls than this waits for its own streams to finish (HTTP/2 flow control).
-            .max_concurrent_streams(Some(GRPC_MAX_STREAMS_PER_CONNECTION))
-            .concurrency_limit_per_connection(GRPC_MAX_STREAMS_PER_CONNECTION as usize)
-            // Dead peers (a controller that lost power, a NAT that forgot the flow) are noticed
-            // and their connections closed instead of held open forever.
-            .http2_keepalive_interval(Some(GRPC_KEEPALIVE_INTERVAL))
-            .http2_keepalive_timeout(Some(GRPC_KEEPALIVE_TIMEOUT))
-            .tcp_keepalive(Some(TCP_KEEPALIVE))
-            .layer(tower::util::MapResponseLayer::new(
-                grpc::oversize_is_resource_exhausted::<tonic::body::Body>,
-            ))
-            .add_service(health_service)
-            .add_service(reflection)
-            .add_service(planner)
-            .serve_with_incoming_shutdown(TcpListenerStream::new(grpc_listener), stopped(stop_rx)),
-    );
+    let mut http = tokio::spawn(async move {
+        http_serving.await;
+        anyhow::Ok(())
+    });
+    let planner = grpc::Planner::server(service.clone(), config.max_body_bytes, token);
+    let mut grpc_builder = tonic::transport::Server::builder();
+    if let Some(tls) = grpc_tls {
+        grpc_builder = grpc_builder
+            .tls_config(tls)
+            .context("the gRPC TLS configuration")?;
+    }
+    let grpc_serving = grpc_builder
+        // One connection may not open streams without bound: a client multiplexing more
+        // calls than this waits for its own streams to finish (HTTP/2 flow control).
+        .max_concurrent_streams(Some(GRPC_MAX_STREAMS_PER_CONNECTION))
+        .concurrency_limit_per_connection(GRPC_MAX_STREAMS_PER_CONNECTION as usize)
+        // Dead peers (a controller that lost power, a NAT that forgot the flow) are noticed
+        // and their connections closed instead of held open forever.
+        .http2_keepalive_interval(Some(GRPC_KEEPALIVE_INTERVAL))
+        .http2_keepalive_timeout(Some(GRPC_KEEPALIVE_TIMEOUT))
+        .layer(tower::util::MapResponseLayer::new(
+            grpc::oversize_is_resource_exhausted::<tonic::body::Body>,
+        ))
+        .add_service(health_service)
+        .add_optional_service(reflection)
+        .add_service(planner)
+        .serve_with_incoming_shutdown(
+            ConnectionLimit::new(config.max_connections, config.client_timeout)
+                .incoming(grpc_listener),
+            stopped(stop_rx),
+        );
+    let mut grpc = tokio::spawn(async move { grpc_serving.await.map_err(anyhow::Error::from) });
 
     // The registration models' PPF tables are built off the request path; a request that
     // arrives first builds (and waits for) its own model once.
@@ -127,13 +164,14 @@ pub async fn serve(
     // The pipeline is built and its network (if any) loaded, so both transports may take traffic.
     service.set_ready(true);
     set_health(&health, ServingStatus::Serving).await;
-    tracing::info!(%http_addr, %grpc_addr, max_body_bytes = config.max_body_bytes,
-        max_concurrent_plans = config.max_concurrent_plans, objects = object_count, "graspd ready");
+    tracing::info!(%http_addr, %grpc_addr, tls = tls.is_some(), token = config.bearer_token().is_some(),
+        max_body_bytes = config.max_body_bytes, max_concurrent_plans = config.max_concurrent_plans,
+        max_connections = config.max_connections, objects = object_count, "graspd ready");
 
     let early = tokio::select! {
         () = shutdown => None,
-        r = &mut http => Some(("http", r.map_err(anyhow::Error::from).and_then(|r| r.map_err(Into::into)))),
-        r = &mut grpc => Some(("grpc", r.map_err(anyhow::Error::from).and_then(|r| r.map_err(Into::into)))),
+        r = &mut http => Some(("http", r.map_err(anyhow::Error::from).and_then(|r| r))),
+        r = &mut grpc => Some(("grpc", r.map_err(anyhow::Error::from).and_then(|r| r))),
     };
     service.set_ready(false);
     set_health(&health, ServingStatus::NotServing).await;
@@ -173,7 +211,11 @@ pub async fn serve(
         Err(_) => {
             http.abort();
             grpc.abort();
-            tracing::warn!("drain took longer than the grace period; in-flight requests dropped");
+            // Non-zero, so a supervisor sees that requests were cut off.
+            anyhow::bail!(
+                "the drain took longer than the {:.0} s grace period; in-flight requests were dropped",
+                config.shutdown_grace.as_secs_f64()
+            );
         }
     }
     Ok(())

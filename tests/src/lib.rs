@@ -2,6 +2,7 @@
 //! `GRASPD_HTTP_URL` and `GRASPD_GRPC_URL` (how `.ci/run` tests the real `graspd` process) or the
 //! whole server started in-process on `127.0.0.1:0`, shared by the tests of one binary.
 
+pub mod pki;
 pub mod scene;
 pub mod task;
 
@@ -49,6 +50,16 @@ pub fn external() -> bool {
 /// Starts the whole server on its own runtime thread (tests have one runtime each, so a server
 /// spawned on one would die with that test), on OS-chosen loopback ports.
 pub fn start_in_process(config: grasp_server::Config) -> Server {
+    start_in_process_with(config, "http", reqwest::Client::new())
+}
+
+/// [`start_in_process`] for a server whose URLs have `scheme` (`https` when the config serves
+/// TLS), its readiness polled with `client` (one that trusts the server's CA).
+pub fn start_in_process_with(
+    config: grasp_server::Config,
+    scheme: &'static str,
+    client: reqwest::Client,
+) -> Server {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let rt = tokio::runtime::Builder::new_multi_thread()
@@ -64,8 +75,8 @@ pub fn start_in_process(config: grasp_server::Config) -> Server {
                 .await
                 .expect("bind grpc");
             let urls = Server {
-                http: format!("http://{}", http.local_addr().expect("addr")),
-                grpc: format!("http://{}", grpc.local_addr().expect("addr")),
+                http: format!("{scheme}://{}", http.local_addr().expect("addr")),
+                grpc: format!("{scheme}://{}", grpc.local_addr().expect("addr")),
             };
             let ready = format!("{}/readyz", urls.http);
             let serving = tokio::spawn(grasp_server::serve(
@@ -76,7 +87,6 @@ pub fn start_in_process(config: grasp_server::Config) -> Server {
             ));
             // The addresses are handed out only once the server says it is ready (it loads the
             // object library and the model first): a test must never race its startup.
-            let client = reqwest::Client::new();
             loop {
                 if serving.is_finished() {
                     panic!("in-process graspd exited: {:?}", serving.await);
@@ -100,6 +110,23 @@ pub fn start_in_process(config: grasp_server::Config) -> Server {
     });
     rx.recv_timeout(Duration::from_secs(30))
         .expect("in-process graspd started")
+}
+
+/// The `grasp-cli` binary of this build: integration tests of another package cannot name it
+/// with `CARGO_BIN_EXE_*`, so it is found beside the test binary (`target/<profile>/deps/..`).
+pub fn grasp_cli() -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let dir = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .expect("target/<profile>/deps");
+    let cli = dir.join("grasp-cli");
+    assert!(
+        cli.exists(),
+        "{} is missing: build the workspace first (cargo test --workspace builds it)",
+        cli.display()
+    );
+    cli
 }
 
 pub async fn channel(s: &Server) -> Channel {

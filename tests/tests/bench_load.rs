@@ -7,23 +7,6 @@ use std::process::Command;
 
 use serde_json::{Value, json};
 
-/// The `grasp-cli` binary of this build: integration tests of another package cannot name it
-/// with `CARGO_BIN_EXE_*`, so it is found beside the test binary (`target/<profile>/deps/..`).
-fn grasp_cli() -> PathBuf {
-    let exe = std::env::current_exe().expect("the test binary's path");
-    let dir = exe
-        .parent()
-        .and_then(|deps| deps.parent())
-        .expect("target/<profile>/deps");
-    let cli = dir.join("grasp-cli");
-    assert!(
-        cli.exists(),
-        "{} is missing: build the workspace first (cargo test --workspace builds it)",
-        cli.display()
-    );
-    cli
-}
-
 fn example(name: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples")).join(name)
 }
@@ -31,7 +14,7 @@ fn example(name: &str) -> PathBuf {
 /// Runs `grasp-cli bench load --json ...` and parses its report.
 async fn load(args: Vec<String>) -> Value {
     tokio::task::spawn_blocking(move || {
-        let output = Command::new(grasp_cli())
+        let output = Command::new(grasp_e2e::grasp_cli())
             .args(["bench", "load", "--json"])
             .args(&args)
             .output()

@@ -50,6 +50,8 @@ pub struct LoadArgs {
     /// Use gRPC instead of REST.
     #[arg(long)]
     pub grpc: bool,
+    #[command(flatten)]
+    pub access: crate::access::Access,
     /// Print the report as JSON (and no progress bar).
     #[arg(long)]
     pub json: bool,
@@ -84,9 +86,9 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
     };
     let server = args.server.as_deref().unwrap_or(default_server);
     let target = if args.grpc {
-        Target::grpc(server, &body, args.timeout)?
+        Target::grpc(server, &body, args.timeout, &args.access)?
     } else {
-        Target::rest(server, &body, args.timeout)?
+        Target::rest(server, &body, args.timeout, &args.access)?
     };
     let duration = match args.requests {
         Some(_) => None,

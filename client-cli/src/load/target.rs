@@ -15,6 +15,7 @@ use serde_json::Value;
 use tonic::transport::{Channel, Endpoint};
 
 use super::report::Outcome;
+use crate::access::Access;
 use crate::transport::{cloud_dto, read_cloud};
 
 /// The `/plan` request of a run: the request file (default `{}`), with its `cloud` replaced by
@@ -56,31 +57,31 @@ pub enum Target {
         client: reqwest::Client,
         endpoint: String,
         body: Arc<Vec<u8>>,
+        access: Access,
     },
     Grpc {
-        url: String,
+        // Boxed: an endpoint (with its TLS settings) is several times the REST variant's size.
+        endpoint: Box<Endpoint>,
         request: Arc<pb::PlanRequest>,
-        timeout: Duration,
+        access: Access,
     },
 }
 
 impl Target {
-    pub fn rest(server: &str, body: &Value, timeout: Duration) -> Result<Self> {
+    pub fn rest(server: &str, body: &Value, timeout: Duration, access: &Access) -> Result<Self> {
         Ok(Self::Rest {
-            client: reqwest::Client::builder()
-                .timeout(timeout)
-                .build()
-                .context("building the HTTP client")?,
+            client: access.rest_client(Some(timeout))?,
             endpoint: format!("{}/plan", server.trim_end_matches('/')),
             body: Arc::new(serde_json::to_vec(body)?),
+            access: access.clone(),
         })
     }
 
-    pub fn grpc(server: &str, body: &Value, timeout: Duration) -> Result<Self> {
+    pub fn grpc(server: &str, body: &Value, timeout: Duration, access: &Access) -> Result<Self> {
         Ok(Self::Grpc {
-            url: server.to_owned(),
+            endpoint: Box::new(access.grpc_endpoint(server)?.timeout(timeout)),
             request: Arc::new(grpc_request(body)?),
-            timeout,
+            access: access.clone(),
         })
     }
 
@@ -92,24 +93,24 @@ impl Target {
                 client,
                 endpoint,
                 body,
+                access,
             } => Ok(Connection::Rest {
                 client: client.clone(),
                 endpoint: endpoint.clone(),
                 body: Arc::clone(body),
+                access: access.clone(),
             }),
             Self::Grpc {
-                url,
+                endpoint,
                 request,
-                timeout,
+                access,
             } => {
                 // Lazy: a server that is down is a failed request (counted), not a failed run.
-                let channel = Endpoint::from_shared(url.clone())
-                    .with_context(|| format!("{url} is not a URL"))?
-                    .timeout(*timeout)
-                    .connect_lazy();
+                let channel = endpoint.connect_lazy();
                 Ok(Connection::Grpc {
                     client: GraspPlannerClient::new(channel).max_decoding_message_size(usize::MAX),
                     request: Arc::clone(request),
+                    access: access.clone(),
                 })
             }
         }
@@ -123,10 +124,12 @@ pub enum Connection {
         client: reqwest::Client,
         endpoint: String,
         body: Arc<Vec<u8>>,
+        access: Access,
     },
     Grpc {
         client: GraspPlannerClient<Channel>,
         request: Arc<pb::PlanRequest>,
+        access: Access,
     },
 }
 
@@ -138,21 +141,31 @@ impl Connection {
                 client,
                 endpoint,
                 body,
-            } => send_rest(client, endpoint, body.as_ref().clone()).await,
-            Self::Grpc { client, request } => match client.plan(request.as_ref().clone()).await {
-                Ok(_) => Outcome::success(grpc_code_name(tonic::Code::Ok)),
-                Err(status) => Outcome::failure(
-                    grpc_code_name(status.code()),
-                    format!("{}: {}", grpc_code_name(status.code()), status.message()),
-                ),
+                access,
+            } => {
+                let request = access.authorize_rest(client.post(endpoint.as_str()));
+                send_rest(request, body.as_ref().clone()).await
+            }
+            Self::Grpc {
+                client,
+                request,
+                access,
+            } => match access.authorize_grpc(request.as_ref().clone()) {
+                Err(e) => Outcome::failure("invalid token", e.to_string()),
+                Ok(request) => match client.plan(request).await {
+                    Ok(_) => Outcome::success(grpc_code_name(tonic::Code::Ok)),
+                    Err(status) => Outcome::failure(
+                        grpc_code_name(status.code()),
+                        format!("{}: {}", grpc_code_name(status.code()), status.message()),
+                    ),
+                },
             },
         }
     }
 }
 
-async fn send_rest(client: &reqwest::Client, endpoint: &str, body: Vec<u8>) -> Outcome {
-    let response = client
-        .post(endpoint)
+async fn send_rest(request: reqwest::RequestBuilder, body: Vec<u8>) -> Outcome {
+    let response = request
         .header(reqwest::header::CONTENT_TYPE, "application/json")
         .body(body)
         .send()

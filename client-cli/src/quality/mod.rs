@@ -51,6 +51,8 @@ pub struct QualityArgs {
     /// REST URL of the server.
     #[arg(long, default_value = "http://127.0.0.1:8080")]
     pub server: String,
+    #[command(flatten)]
+    pub access: crate::access::Access,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
 }
@@ -210,7 +212,7 @@ async fn run_one(
         "robot": {"camera_to_base": entry.camera_to_base},
     });
     let start = Instant::now();
-    let plan: PlanResponse = rest_post(&args.server, "/plan", &plan_request).await?;
+    let plan: PlanResponse = rest_post(&args.access, &args.server, "/plan", &plan_request).await?;
     let round_trip_ms = start.elapsed().as_secs_f64() * 1e3;
 
     let scene = scene_from(set.json(&entry.scene)?)
@@ -230,7 +232,8 @@ async fn run_one(
         "scene": scene,
         "ground_truth": ground_truth,
     });
-    let eval: EvaluateResponse = rest_post(&args.server, "/evaluate", &evaluate_request).await?;
+    let eval: EvaluateResponse =
+        rest_post(&args.access, &args.server, "/evaluate", &evaluate_request).await?;
     let m = &eval.metrics;
     let precision_at_10 = m
         .precision_at

@@ -7,12 +7,14 @@ use grasp_api::pb;
 use grasp_api::pb::grasp_planner_server::{GraspPlanner, GraspPlannerServer};
 use grasp_core::pipeline as core;
 use grasp_core::registration::RegisterRequest;
+use tonic::service::interceptor::InterceptedService;
 use tonic::{Request, Response, Status};
 use tracing::Instrument;
 
 use crate::error::ServiceError;
 use crate::request_id::{REQUEST_ID_HEADER, request_id};
 use crate::service::GraspService;
+use crate::transport::auth::{BearerToken, RequireToken};
 
 #[derive(Debug, Clone)]
 pub struct Planner {
@@ -20,11 +22,17 @@ pub struct Planner {
 }
 
 impl Planner {
-    /// The tonic service, refusing (RESOURCE_EXHAUSTED) request messages over `max_message_bytes`.
-    pub fn server(service: GraspService, max_message_bytes: usize) -> GraspPlannerServer<Self> {
-        GraspPlannerServer::new(Self { service })
+    /// The tonic service, refusing (RESOURCE_EXHAUSTED) request messages over `max_message_bytes`
+    /// and, with a `token`, calls that do not present it (UNAUTHENTICATED, before decoding).
+    pub fn server(
+        service: GraspService,
+        max_message_bytes: usize,
+        token: Option<BearerToken>,
+    ) -> InterceptedService<GraspPlannerServer<Self>, RequireToken> {
+        let server = GraspPlannerServer::new(Self { service })
             .max_decoding_message_size(max_message_bytes)
-            .max_encoding_message_size(usize::MAX)
+            .max_encoding_message_size(usize::MAX);
+        InterceptedService::new(server, RequireToken(token))
     }
 }
 

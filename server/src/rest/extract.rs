@@ -7,6 +7,10 @@
 //! still sending then sees a reset instead of the response. So the rest of an oversized body is
 //! read and discarded (lingering close, as nginx does), up to [`DRAIN_FACTOR`] times the limit
 //! and [`DRAIN_TIMEOUT`]; past those the connection is dropped.
+//!
+//! A body that falls behind the minimum upload rate ([`MIN_BODY_RATE`] after the client
+//! timeout's head start) is answered 408 and its connection closed: a client trickling bytes
+//! must not hold a connection and a growing buffer forever.
 
 use std::time::Duration;
 
@@ -19,6 +23,7 @@ use serde::de::DeserializeOwned;
 
 use super::AppState;
 use crate::error::{ErrorKind, ServiceError};
+use crate::transport::http::MIN_BODY_RATE;
 
 /// Oversized bodies are drained up to this multiple of the limit before answering 413.
 pub const DRAIN_FACTOR: usize = 4;
@@ -51,7 +56,7 @@ impl<T: DeserializeOwned> FromRequest<AppState> for DeferredJson<T> {
             return Err(missing_content_type());
         }
         Ok(Self {
-            bytes: read_limited(body, state.max_body_bytes).await?,
+            bytes: read_limited(body, state.max_body_bytes, state.client_timeout).await?,
             target: std::marker::PhantomData,
         })
     }
@@ -88,10 +93,22 @@ fn too_large(limit: usize) -> ServiceError {
     )
 }
 
-/// The whole body if it fits in `limit` bytes; 413 (after a bounded drain) otherwise.
-async fn read_limited(mut body: Body, limit: usize) -> Result<Bytes, ServiceError> {
+/// The whole body if it fits in `limit` bytes; 413 (after a bounded drain) otherwise; 408 if it
+/// falls behind the minimum rate.
+async fn read_limited(
+    mut body: Body,
+    limit: usize,
+    client_timeout: Duration,
+) -> Result<Bytes, ServiceError> {
+    let start = tokio::time::Instant::now();
     let mut buf: Vec<u8> = Vec::new();
-    while let Some(frame) = body.frame().await {
+    loop {
+        let deadline = start + rate_deadline(buf.len(), client_timeout);
+        let frame = match tokio::time::timeout_at(deadline, body.frame()).await {
+            Ok(Some(frame)) => frame,
+            Ok(None) => break,
+            Err(_) => return Err(too_slow(buf.len(), start.elapsed())),
+        };
         let frame =
             frame.map_err(|e| invalid("unreadable_body", format!("reading the body: {e}")))?;
         let Ok(data) = frame.into_data() else {
@@ -108,8 +125,25 @@ async fn read_limited(mut body: Body, limit: usize) -> Result<Bytes, ServiceErro
     Ok(Bytes::from(buf))
 }
 
+/// How long after its start a body that has delivered `received` bytes may wait for more: the
+/// head start, plus the time those bytes buy at the minimum rate.
+fn rate_deadline(received: usize, client_timeout: Duration) -> Duration {
+    client_timeout + Duration::from_secs_f64(received as f64 / MIN_BODY_RATE as f64)
+}
+
+fn too_slow(received: usize, elapsed: Duration) -> ServiceError {
+    ServiceError::new(
+        ErrorKind::RequestTimeout,
+        "body_too_slow",
+        format!(
+            "the request body arrived too slowly: {received} bytes in {:.1} s, below {MIN_BODY_RATE} bytes a second",
+            elapsed.as_secs_f64()
+        ),
+    )
+}
+
 /// Reads and discards up to `budget` bytes of the rest of the body, for at most DRAIN_TIMEOUT.
-async fn drain(mut body: Body, budget: usize) {
+pub(super) async fn drain(mut body: Body, budget: usize) {
     let _ = tokio::time::timeout(DRAIN_TIMEOUT, async {
         let mut left = budget;
         while let Some(Ok(frame)) = body.frame().await {
@@ -130,5 +164,52 @@ fn json_error(rejection: JsonRejection) -> ServiceError {
         JsonRejection::JsonDataError(e) => invalid("invalid_request", e.body_text()),
         // `JsonRejection` is non-exhaustive; `from_bytes` produces only the two above.
         other => invalid("invalid_request", other.body_text()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_byte_received_buys_time_at_the_minimum_rate() {
+        let head_start = Duration::from_secs(20);
+        assert_eq!(rate_deadline(0, head_start), head_start);
+        assert_eq!(
+            rate_deadline(MIN_BODY_RATE as usize * 3, head_start),
+            head_start + Duration::from_secs(3)
+        );
+    }
+
+    #[tokio::test]
+    async fn a_trickling_body_is_cut_off_and_a_complete_one_is_not() {
+        let (tx, body) = trickle();
+        let head_start = Duration::from_millis(300);
+        let reading = tokio::spawn(read_limited(body, 1 << 20, head_start));
+        // A byte every 100 ms: the deadline (0.3 s + n / 500 s) passes after about 0.3 s.
+        for _ in 0..50 {
+            if tx.send(Bytes::from_static(b"x")).await.is_err() || reading.is_finished() {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        let e = reading.await.unwrap().unwrap_err();
+        assert_eq!(e.code(), "body_too_slow");
+        assert_eq!(e.http_status(), axum::http::StatusCode::REQUEST_TIMEOUT);
+
+        let whole = Body::from(vec![7u8; 10_000]);
+        let bytes = read_limited(whole, 1 << 20, head_start).await.unwrap();
+        assert_eq!(bytes.len(), 10_000);
+    }
+
+    /// A body fed chunk by chunk through a channel.
+    fn trickle() -> (tokio::sync::mpsc::Sender<Bytes>, Body) {
+        let (tx, rx) = tokio::sync::mpsc::channel::<Bytes>(1);
+        let frames = futures_util::stream::unfold(rx, |mut rx| async move {
+            rx.recv()
+                .await
+                .map(|chunk| (Ok::<_, std::io::Error>(chunk), rx))
+        });
+        (tx, Body::from_stream(frames))
     }
 }

@@ -16,11 +16,14 @@ use crate::error::ServiceError;
     post,
     path = "/register",
     request_body = RegisterRequest,
+    security((), ("bearer" = [])),
     responses(
         (status = 200, description = "The pose, its fitness (low when the scene does not hold the object) and the PPF hypotheses", body = RegisterResponse),
         (status = 400, description = "Malformed request, empty or invalid cloud, bad tolerance", body = dto::ErrorBody),
+        (status = 401, description = "The server requires a bearer token and the call lacks it or presents another", body = dto::ErrorBody, headers(("WWW-Authenticate" = String, description = "`Bearer realm=\"graspd\"`"))),
         (status = 404, description = "Unknown model_id", body = dto::ErrorBody),
         (status = 413, description = "Body, scene or inline model over the limits", body = dto::ErrorBody),
+        (status = 408, description = "The body arrived below 500 bytes a second after the client timeout", body = dto::ErrorBody),
         (status = 503, description = "Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds", body = dto::ErrorBody, headers(("Retry-After" = u64, description = "Seconds until a retry is likely to be admitted"))),
         (status = 504, description = "Registration took longer than the request timeout", body = dto::ErrorBody),
     )

@@ -7,24 +7,31 @@ mod handlers_register;
 pub mod openapi;
 pub mod viewer;
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use axum::Router;
 use axum::extract::{MatchedPath, Request, State};
 use axum::http::HeaderValue;
 use axum::middleware::{self, Next};
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use tracing::Instrument;
 
 use crate::request_id::{REQUEST_ID_HEADER, request_id};
 use crate::service::GraspService;
+use crate::transport::auth::{self, BearerToken};
 
 /// Everything a handler needs.
 #[derive(Debug, Clone)]
 pub struct AppState {
     pub service: GraspService,
     pub max_body_bytes: usize,
+    /// Head start of a request body before its minimum rate applies (`transport::http`).
+    pub client_timeout: Duration,
+    /// Required on the routes that do work, when set.
+    pub token: Option<BearerToken>,
+    /// Whether `/metrics` is served (else it is a 404 like any unknown path).
+    pub metrics: bool,
 }
 
 /// The routes the server serves (the openapi test checks each is in the contract).
@@ -39,18 +46,41 @@ pub const ROUTES: [&str; 7] = [
 ];
 
 pub fn router(state: AppState) -> Router {
-    Router::new()
+    let work = Router::new()
         .route("/plan", post(handlers::plan))
         .route("/evaluate", post(handlers::evaluate))
         .route("/register", post(handlers_register::register))
+        .route_layer(middleware::from_fn_with_state(state.clone(), require_token));
+    let mut open = Router::new()
         .route("/healthz", get(handlers::healthz))
         .route("/readyz", get(handlers::readyz))
-        .route("/metrics", get(handlers::metrics))
-        .route("/openapi.yaml", get(handlers::openapi))
+        .route("/openapi.yaml", get(handlers::openapi));
+    if state.metrics {
+        open = open.route("/metrics", get(handlers::metrics));
+    }
+    work.merge(open)
         .merge(viewer::routes())
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(state.clone(), observe))
         .with_state(state)
+}
+
+/// Refuses a call to a working route without the configured token (401), before its body is
+/// parsed. The body is still read and discarded, bounded as an oversized one is
+/// (`extract::drain`): answering while the client is still sending would reset the connection
+/// under it, and the client would see a broken pipe instead of the 401.
+async fn require_token(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let authorization = req
+        .headers()
+        .get(axum::http::header::AUTHORIZATION)
+        .map(HeaderValue::as_bytes);
+    match auth::check(state.token.as_ref(), authorization) {
+        Ok(()) => next.run(req).await,
+        Err(e) => {
+            extract::drain(req.into_body(), state.max_body_bytes).await;
+            e.into_response()
+        }
+    }
 }
 
 /// One span per request with its id, one log line and one metrics sample when it ends.

@@ -25,9 +25,31 @@ pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
         handlers::metrics,
         handlers::openapi
     ),
-    components(schemas(dto::ErrorBody, dto::ErrorDetail))
+    components(schemas(dto::ErrorBody, dto::ErrorDetail)),
+    modifiers(&BearerScheme)
 )]
 pub struct ApiDoc;
+
+/// The `bearer` security scheme the working routes name: required only when the server is
+/// started with a token (`--auth-token-file`), hence each route's alternative of none.
+#[derive(Debug)]
+struct BearerScheme;
+
+impl utoipa::Modify for BearerScheme {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+        let scheme = HttpBuilder::new()
+            .scheme(HttpAuthScheme::Bearer)
+            .description(Some(
+                "`Authorization: Bearer <token>` when graspd runs with --auth-token-file or GRASPD_AUTH_TOKEN",
+            ))
+            .build();
+        openapi
+            .components
+            .get_or_insert_with(Default::default)
+            .add_security_scheme("bearer", SecurityScheme::Http(scheme));
+    }
+}
 
 /// The contract as YAML.
 pub fn generate() -> String {

@@ -14,11 +14,18 @@ use crate::config::Config;
 fn app(max_body_bytes: usize, ready: bool) -> Router {
     let mut config = Config::local();
     config.max_body_bytes = max_body_bytes;
+    app_with(config, ready)
+}
+
+fn app_with(config: Config, ready: bool) -> Router {
     let service = GraspService::new(Pipeline::default(), &config, Arc::default());
     service.set_ready(ready);
     router(AppState {
         service,
-        max_body_bytes,
+        max_body_bytes: config.max_body_bytes,
+        client_timeout: config.client_timeout,
+        token: config.bearer_token(),
+        metrics: config.metrics,
     })
 }
 
@@ -126,6 +133,72 @@ async fn metrics_count_requests_by_route_and_status() {
         text.contains(r#"graspd_requests_total{transport="http",route="/plan",status="400"} 1"#),
         "{text}"
     );
+}
+
+const TOKEN: &str = "0123456789abcdef0123";
+
+fn with_token() -> Router {
+    let mut config = Config::local();
+    config.auth_token = Some(crate::transport::auth::BearerToken::new(TOKEN).unwrap());
+    app_with(config, true)
+}
+
+#[tokio::test]
+async fn with_a_token_the_working_routes_answer_401_before_reading_the_body() {
+    for path in ["/plan", "/evaluate", "/register"] {
+        // Malformed JSON: a 401 rather than a 400 shows the body was never parsed.
+        let request = Request::post(path)
+            .header(header::CONTENT_TYPE, "application/json")
+            .body(Body::from("{"))
+            .unwrap();
+        let response = with_token().oneshot(request).await.unwrap();
+        assert_eq!(response.status(), StatusCode::UNAUTHORIZED, "{path}");
+        assert_eq!(
+            response.headers()[header::WWW_AUTHENTICATE],
+            r#"Bearer realm="graspd""#
+        );
+        let body = to_bytes(response.into_body(), usize::MAX).await.unwrap();
+        assert_eq!(error_of(&body).0, "unauthenticated");
+    }
+    let request = Request::post("/plan")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::AUTHORIZATION, format!("Bearer {TOKEN}"))
+        .body(Body::from("{"))
+        .unwrap();
+    let (status, body) = call(with_token(), request).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "admitted, then parsed");
+    assert_eq!(error_of(&body).0, "malformed_json");
+}
+
+#[tokio::test]
+async fn with_a_token_health_readiness_metrics_and_the_contract_stay_open() {
+    for path in [
+        "/healthz",
+        "/readyz",
+        "/metrics",
+        "/openapi.yaml",
+        "/viewer",
+    ] {
+        let (status, _) = call(
+            with_token(),
+            Request::get(path).body(Body::empty()).unwrap(),
+        )
+        .await;
+        assert_eq!(status, StatusCode::OK, "{path}");
+    }
+}
+
+#[tokio::test]
+async fn metrics_can_be_turned_off() {
+    let mut config = Config::local();
+    config.metrics = false;
+    let (status, body) = call(
+        app_with(config, true),
+        Request::get("/metrics").body(Body::empty()).unwrap(),
+    )
+    .await;
+    assert_eq!(status, StatusCode::NOT_FOUND);
+    assert_eq!(error_of(&body).0, "no_route");
 }
 
 #[test]
