@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{Context, Result, anyhow};
-use tonic::transport::{Certificate, ClientTlsConfig, Endpoint};
+use grasp_api::pb::grasp_planner_client::GraspPlannerClient;
+use tonic::transport::{Certificate, Channel, ClientTlsConfig, Endpoint};
 
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct Access {
@@ -66,12 +67,26 @@ impl Access {
             .map_err(|e| anyhow!("TLS settings for {url}: {e}"))
     }
 
-    /// A connected gRPC channel to `url`.
-    pub async fn grpc_channel(&self, url: &str) -> Result<tonic::transport::Channel> {
-        self.grpc_endpoint(url)?
+    /// A gRPC client connected to `url`, with no message size limit of its own (the server
+    /// sets the limits).
+    pub async fn grpc_client(&self, url: &str) -> Result<GraspPlannerClient<Channel>> {
+        let channel = self
+            .grpc_endpoint(url)?
             .connect()
             .await
-            .map_err(|e| anyhow!("cannot reach graspd at {url}: {e}"))
+            .map_err(|e| anyhow!("cannot reach graspd at {url}: {e}"))?;
+        Ok(GraspPlannerClient::new(channel)
+            .max_decoding_message_size(usize::MAX)
+            .max_encoding_message_size(usize::MAX))
+    }
+
+    /// A gRPC refusal as the CLI reports it.
+    pub fn refused(status: &tonic::Status) -> anyhow::Error {
+        anyhow!(
+            "graspd refused the request ({:?}): {}",
+            status.code(),
+            status.message()
+        )
     }
 
     /// A gRPC call's message with the token, if one is given.

@@ -14,6 +14,7 @@ use grasp_api::rest::{EvalScene, EvaluateRequest, EvaluateResponse, GraspInput, 
 use serde_json::{Value, json};
 
 use crate::EvaluateArgs;
+use crate::access::Access;
 use crate::transport::{self, rest_post};
 
 fn read_json(path: &Path) -> Result<Value> {
@@ -114,20 +115,12 @@ pub async fn run(args: &EvaluateArgs) -> Result<EvaluateResponse> {
         let message =
             pb::EvaluateRequest::try_from(request).map_err(|e| anyhow!("invalid request: {e}"))?;
         let access = &args.server.access;
-        let mut client =
-            pb::grasp_planner_client::GraspPlannerClient::new(access.grpc_channel(url).await?)
-                .max_decoding_message_size(usize::MAX)
-                .max_encoding_message_size(usize::MAX);
-        let response = client
+        let response = access
+            .grpc_client(url)
+            .await?
             .evaluate(access.authorize_grpc(message)?)
             .await
-            .map_err(|s| {
-                anyhow!(
-                    "graspd refused the request ({:?}): {}",
-                    s.code(),
-                    s.message()
-                )
-            })?;
+            .map_err(|s| Access::refused(&s))?;
         EvaluateResponse::try_from(response.into_inner()).map_err(|e| anyhow!("{e}"))
     } else {
         rest_post(&args.server.access, url, "/evaluate", &request).await

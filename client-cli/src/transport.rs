@@ -168,19 +168,12 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         ..Default::default()
     };
     let access = &args.server.access;
-    let mut client =
-        pb::grasp_planner_client::GraspPlannerClient::new(access.grpc_channel(url).await?)
-            .max_decoding_message_size(usize::MAX);
-    let response = client
+    let response = access
+        .grpc_client(url)
+        .await?
         .plan(access.authorize_grpc(request)?)
         .await
-        .map_err(|s| {
-            anyhow!(
-                "graspd refused the request ({:?}): {}",
-                s.code(),
-                s.message()
-            )
-        })?;
+        .map_err(|s| Access::refused(&s))?;
     dto::PlanResponse::try_from(response.into_inner())
         .map_err(|e| anyhow!("graspd's gRPC response: {e}"))
 }
