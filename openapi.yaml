@@ -57,7 +57,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
         '413':
-          description: Body, grasps, objects, mesh size or cloud over the documented limits
+          description: Body, grasps, objects, mesh size, cloud or work budget (closing queries, ground truth × grasps) over the documented limits
           content:
             application/json:
               schema:

@@ -255,8 +255,7 @@ impl<'a> Evaluator<'a> {
         let reach = 2.0 * self.config.step + self.config.contact_band;
         let hy = 0.5 * g.finger_depth;
         let (z0, z1) = (g.palm_face_z(), g.finger_tip_z);
-        let ny = ((2.0 * hy) / self.config.patch_spacing).ceil() as usize + 1;
-        let nz = ((z1 - z0) / self.config.patch_spacing).ceil() as usize + 1;
+        let [ny, nz] = pad_ray_grid(g, &self.config);
         // (distance along the travel, hit point, outward normal, pad position (y, z))
         let mut hits: Vec<(Real, Point, Vector, [Real; 2])> = Vec::new();
         for iy in 0..ny {
@@ -312,6 +311,14 @@ const RAY_ON_SURFACE: Real = 1e-7;
 
 /// The finger of `side` with its pad at `pad_x` (TCP frame): the gripper's finger box at width 0
 /// (pad on the TCP's x = 0) shifted along x.
+/// Rays across and along a pad face (y, z) that find its contact patch: one every
+/// `patch_spacing`, the pad's edges included. Also what a request's work budget counts.
+pub fn pad_ray_grid(g: &GripperGeometry, config: &EvalConfig) -> [usize; 2] {
+    let across = (g.finger_depth / config.patch_spacing).ceil() as usize + 1;
+    let along = ((g.finger_tip_z - g.palm_face_z()) / config.patch_spacing).ceil() as usize + 1;
+    [across, along]
+}
+
 pub fn finger_at(g: &GripperGeometry, pose: &Pose, side: Side, pad_x: Real) -> (Pose, Cuboid) {
     let shifted = pose * Pose::translation(pad_x, 0.0, 0.0);
     g.shapes_at(&shifted, 0.0)[side.index()]

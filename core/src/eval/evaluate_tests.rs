@@ -183,6 +183,70 @@ fn library_objects_are_found_by_id_and_unknown_ids_are_not_found() {
 }
 
 #[test]
+fn the_work_budget_fits_a_full_request_at_the_defaults_and_refuses_a_metre_wide_gripper() {
+    let limits = EvalLimits::default();
+    let mut full = scene_request(
+        vec![box_object(box_spec())],
+        vec![top_down(0.0, 0.0, 0.06, 0.0); limits.max_grasps],
+    );
+    full.grasps.iter_mut().for_each(|g| g.width = 0.085);
+    let per_grasp = full.closing_queries() / limits.max_grasps;
+    // 2 fingers × ~86 steps across the 85 mm opening, 2 pads × 23 × 46 rays (1 mm apart on a
+    // 22 × 45 mm pad).
+    assert!(
+        (2 * 85 + 2 * 23 * 46..=2 * 88 + 2 * 23 * 46).contains(&per_grasp),
+        "{per_grasp}"
+    );
+    full.validate(&limits).unwrap();
+
+    let mut wide = full.clone();
+    wide.gripper = GripperGeometry {
+        max_width: 1.0,
+        finger_depth: 1.0,
+        finger_length: 1.0,
+        ..GripperGeometry::default()
+    };
+    wide.grasps.iter_mut().for_each(|g| g.width = 1.0);
+    let e = wide.validate(&limits).unwrap_err();
+    assert_eq!(e.kind(), crate::error::ErrorKind::PayloadTooLarge, "{e}");
+    assert!(e.to_string().contains("closing queries"), "{e}");
+    // The same gripper on a handful of grasps is within the budget.
+    wide.grasps.truncate(10);
+    wide.validate(&limits).unwrap();
+
+    let mut fine = full.clone();
+    fine.config.step = 2e-5;
+    assert!(
+        fine.validate(&limits).is_err(),
+        "0.02 mm steps on 10 000 grasps"
+    );
+}
+
+#[test]
+fn ground_truth_times_grasps_is_bounded() {
+    let limits = EvalLimits::default();
+    let grasps = vec![top_down(0.0, 0.0, 0.06, 0.0); limits.max_grasps];
+    let truth = |n| {
+        vec![
+            GroundTruthInput {
+                grasp: top_down(0.0, 0.0, 0.06, 0.0),
+                object: None,
+            };
+            n
+        ]
+    };
+    let mut request = scene_request(vec![box_object(box_spec())], grasps);
+    request.ground_truth = truth(limits.max_ground_truth);
+    let e = request.validate(&limits).unwrap_err();
+    assert!(
+        e.to_string().contains("ground-truth × grasp comparisons"),
+        "{e}"
+    );
+    request.ground_truth = truth(10_000);
+    request.validate(&limits).unwrap();
+}
+
+#[test]
 fn limits_are_payload_errors_naming_the_numbers() {
     let limits = EvalLimits {
         max_grasps: 2,

@@ -4,6 +4,8 @@
 
 use crate::cloud::io::{CloudInput, DecodeLimits};
 use crate::error::{Error, Result};
+use crate::eval::closing::pad_ray_grid;
+use crate::eval::stepping::max_steps;
 use crate::eval::verdict::EvalConfig;
 use crate::geometry::Plane;
 use crate::grasp::Grasp;
@@ -126,7 +128,33 @@ impl EvaluateRequest {
             check_grasp(&format!("ground_truth[{i}]"), &g.grasp)?;
         }
         self.gripper.validate()?;
-        self.config.validate()
+        self.config.validate()?;
+        count(
+            "closing queries (finger steps and pad rays over all grasps)",
+            self.closing_queries(),
+            limits.max_closing_queries,
+        )?;
+        count(
+            "ground-truth × grasp comparisons",
+            self.ground_truth.len().saturating_mul(self.grasps.len()),
+            limits.max_truth_comparisons,
+        )
+    }
+
+    /// The most collision and ray queries the closing simulation can make for these grasps:
+    /// per grasp, two fingers at each of the steps from its opening, then the ray grid of both
+    /// pads. Counted from the same step and grid rules the simulation runs, so that a request
+    /// is refused on what it would cost (a 1 m gripper or 0.01 mm steps), before it costs it.
+    pub fn closing_queries(&self) -> usize {
+        let [across, along] = pad_ray_grid(&self.gripper, &self.config);
+        let rays = 2 * across * along;
+        self.grasps
+            .iter()
+            .map(|g| {
+                let opening = self.config.opening(g.width, self.gripper.max_width);
+                2 * max_steps(0.5 * opening, self.config.step) + rays
+            })
+            .fold(0usize, usize::saturating_add)
     }
 }
 
@@ -163,6 +191,15 @@ pub struct EvalLimits {
     /// fits, and so do several YCB meshes of a few tens of thousands of faces each.
     pub max_mesh_vertices: usize,
     pub max_mesh_faces: usize,
+    /// [`EvaluateRequest::closing_queries`]: twice what `max_grasps` grasps cost with the
+    /// default gripper and closing settings (about 2 300 queries each), so every request within
+    /// the count limits at the defaults fits, while a gripper override of a metre or steps of
+    /// a hundredth of a millimetre over many grasps do not.
+    pub max_closing_queries: usize,
+    /// Ground-truth × grasp pairs the coverage and pose-error metrics compare: 10 000 grasps
+    /// against 10 000 ground-truth grasps (a pair is a few arithmetic operations, ~0.1 s per
+    /// 10⁷ on one core).
+    pub max_truth_comparisons: usize,
 }
 
 impl Default for EvalLimits {
@@ -174,6 +211,8 @@ impl Default for EvalLimits {
             max_objects: 64,
             max_mesh_vertices: crate::scene::shape::MAX_MESH_VERTICES,
             max_mesh_faces: crate::scene::shape::MAX_MESH_FACES,
+            max_closing_queries: 50_000_000,
+            max_truth_comparisons: 100_000_000,
         }
     }
 }

@@ -49,6 +49,12 @@ pub struct Locked {
     pub objects: [Option<Label>; 2],
 }
 
+/// The most steps a closing from `half_open` can take: each finger can travel at most the full
+/// opening before it meets the other pad. Also what a request's work budget counts.
+pub fn max_steps(half_open: Real, step: Real) -> usize {
+    (2.0 * half_open / step).ceil() as usize + 1
+}
+
 /// The closing loop shared by the shape and the cloud variants, so that both quantize the motion
 /// identically. `touch(side, pad_x)` says what the finger with its pad at `pad_x` (TCP frame)
 /// meets. Returns the locked pads, or the outcome that ended the closing.
@@ -59,9 +65,7 @@ pub fn close_fingers(
 ) -> Result<Locked, ClosingOutcome> {
     let mut pad = [-half_open, half_open];
     let mut locked: [Option<Option<Label>>; 2] = [None, None];
-    // Each finger can travel at most the full opening before it meets the other pad.
-    let max_steps = (2.0 * half_open / step).ceil() as usize + 1;
-    for _ in 0..max_steps {
+    for _ in 0..max_steps(half_open, step) {
         if locked.iter().all(Option::is_some) {
             break;
         }
