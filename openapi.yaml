@@ -118,11 +118,11 @@ paths:
       operationId: openapi
       responses:
         '200':
-          description: ''
+          description: The OpenAPI 3.1 document (a YAML mapping)
           content:
             application/yaml:
               schema:
-                type: string
+                type: object
   /plan:
     post:
       tags:
@@ -783,6 +783,8 @@ components:
             type: number
             format: double
           description: The UR5's joint solution for the grasp (rad); null when no robot check ran.
+          maxItems: 6
+          minItems: 6
         orientation_wxyz:
           type: array
           items:
@@ -798,6 +800,8 @@ components:
             type: number
             format: double
           description: Peak |torque| per joint along it (N·m).
+          maxItems: 6
+          minItems: 6
         pose:
           type: array
           items:
@@ -1107,14 +1111,16 @@ components:
           - 'null'
           format: int32
           description: Default 10.
-          minimum: 0
+          maximum: 100
+          minimum: 1
         num_points:
           type:
           - integer
           - 'null'
           format: int32
           description: Points kept by farthest point sampling; default 1024.
-          minimum: 0
+          maximum: 8192
+          minimum: 64
         obstacles:
           type: array
           items:
@@ -1167,6 +1173,8 @@ components:
             type: number
             format: double
           description: Camera center in the cloud's frame; default the origin.
+          maxItems: 3
+          minItems: 3
         workspace:
           oneOf:
           - type: 'null'
@@ -1211,6 +1219,8 @@ components:
             type: number
             format: double
           description: The registered model → cloud pose (16 row-major numbers) when registration ran.
+          maxItems: 16
+          minItems: 16
         registration:
           oneOf:
           - type: 'null'
@@ -1274,6 +1284,8 @@ components:
             type: number
             format: double
           description: Null for a task without a rotation axis.
+          maxItems: 3
+          minItems: 3
         source:
           type: string
           description: '`registration` (the registered model''s frame) or `request` (the request''s `frame`).'
@@ -1661,6 +1673,8 @@ components:
           items:
             type: number
             format: double
+          maxItems: 3
+          minItems: 3
     TaskFrameInput:
       type: object
       description: A task frame in the cloud's frame (m; directions need not be unit, but nonzero).
@@ -1687,6 +1701,8 @@ components:
             type: number
             format: double
           description: The axis the part turns about; null or absent for a translation.
+          maxItems: 3
+          minItems: 3
       additionalProperties: false
     Trajectory:
       type: object

@@ -20,12 +20,14 @@ pub struct Grasp {
     #[schema(min_items = 3, max_items = 3)]
     pub base_point: [f64; 3],
     /// The UR5's joint solution for the grasp (rad); null when no robot check ran.
+    #[schema(min_items = 6, max_items = 6)]
     pub joints: Option<[f64; 6]>,
     /// Energy of eq. 3.2 over start → pre-grasp → grasp → close (J).
     pub energy_j: Option<f64>,
     /// Duration of that trajectory (s).
     pub duration_s: Option<f64>,
     /// Peak |torque| per joint along it (N·m).
+    #[schema(min_items = 6, max_items = 6)]
     pub peak_torque_nm: Option<[f64; 6]>,
     /// That trajectory, present only when the request set `robot.return_trajectory`.
     #[serde(default, skip_serializing_if = "Option::is_none")]

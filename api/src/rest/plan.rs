@@ -25,6 +25,7 @@ pub struct PlanRequest {
     pub task: Option<Task>,
     /// Default 10.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 100)]
     pub max_grasps: Option<u32>,
     /// `auto` (default: the network for `pick`, the geometric planner for a functional task),
     /// `network` or `geometric`.
@@ -32,6 +33,7 @@ pub struct PlanRequest {
     pub planner: Option<String>,
     /// Points kept by farthest point sampling; default 1024.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 64, maximum = 8192)]
     pub num_points: Option<u32>,
     /// Default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -48,6 +50,7 @@ pub struct PlanRequest {
     pub table: Option<Plane>,
     /// Camera center in the cloud's frame; default the origin.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 3, max_items = 3)]
     pub viewpoint: Option<[f64; 3]>,
     /// Minimum gripper–obstacle clearance ε of eq. 2.12 (m); default 0.005.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -170,6 +173,7 @@ pub struct PlanResponse {
     /// The task frame used (functional tasks); null for pick and when none could be placed.
     pub task_frame: Option<PlanTaskFrame>,
     /// The registered model → cloud pose (16 row-major numbers) when registration ran.
+    #[schema(min_items = 16, max_items = 16)]
     pub object_pose: Option<[f64; 16]>,
     /// The registration's fitness and RMSE when it ran (trusted or not).
     pub registration: Option<PlanRegistration>,

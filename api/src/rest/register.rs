@@ -91,6 +91,7 @@ pub struct Hypothesis {
 pub struct TaskFrame {
     pub origin: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 3, max_items = 3)]
     pub rotation_axis: Option<[f64; 3]>,
     pub force_direction: [f64; 3],
 }

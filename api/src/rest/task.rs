@@ -48,6 +48,7 @@ pub struct TaskFrameInput {
     pub force_direction: [f64; 3],
     /// The axis the part turns about; null or absent for a translation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 3, max_items = 3)]
     pub rotation_axis: Option<[f64; 3]>,
 }
 
@@ -94,6 +95,7 @@ pub struct PlanTaskFrame {
     pub origin: [f64; 3],
     pub force_direction: [f64; 3],
     /// Null for a task without a rotation axis.
+    #[schema(min_items = 3, max_items = 3)]
     pub rotation_axis: Option<[f64; 3]>,
     /// `registration` (the registered model's frame) or `request` (the request's `frame`).
     pub source: String,

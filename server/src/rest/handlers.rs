@@ -129,7 +129,7 @@ pub async fn metrics(State(state): State<AppState>) -> impl IntoResponse {
 #[utoipa::path(
     get,
     path = "/openapi.yaml",
-    responses((status = 200, content_type = "application/yaml", body = String))
+    responses((status = 200, content_type = "application/yaml", body = Object, description = "The OpenAPI 3.1 document (a YAML mapping)"))
 )]
 pub async fn openapi() -> impl IntoResponse {
     (

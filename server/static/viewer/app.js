@@ -56,16 +56,29 @@ let renderer = null;
 /** An error as the server worded it, or a failure to reach it. */
 class ApiError extends Error {}
 
-async function post(path, body) {
-  let response;
+/** The bearer token a server started with --auth-token-file wants, asked for on its first 401
+ *  and kept for this tab only (sessionStorage), never in the page or the URL. */
+const TOKEN_KEY = "graspd-token";
+
+async function send(path, body) {
+  const headers = { "content-type": "application/json" };
+  const token = sessionStorage.getItem(TOKEN_KEY);
+  if (token) headers.authorization = `Bearer ${token}`;
   try {
-    response = await fetch(path, {
-      method: "POST",
-      headers: { "content-type": "application/json" },
-      body: JSON.stringify(body),
-    });
+    return await fetch(path, { method: "POST", headers, body: JSON.stringify(body) });
   } catch (e) {
     throw new ApiError(`${path}: the server could not be reached (${e.message})`);
+  }
+}
+
+async function post(path, body) {
+  let response = await send(path, body);
+  if (response.status === 401) {
+    const token = window.prompt("This graspd requires a bearer token:");
+    if (token) {
+      sessionStorage.setItem(TOKEN_KEY, token.trim());
+      response = await send(path, body);
+    }
   }
   const text = await response.text();
   let json = null;
