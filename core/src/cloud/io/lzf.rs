@@ -11,7 +11,7 @@ const FORMAT: &str = "pcd binary_compressed";
 
 /// Most output bytes one input byte can produce: a 3-byte back reference yields at most
 /// 7 + 255 + 2 = 264 bytes, so 88 bytes per input byte; used to refuse impossible headers.
-pub(crate) const MAX_RATIO: usize = 88;
+pub const MAX_RATIO: usize = 88;
 
 /// Back references reach at most `(31 << 8 | 255) + 1` bytes behind the output's end, so this
 /// many trailing output bytes are all a streaming decoder must keep.
@@ -22,7 +22,7 @@ const FLUSH: usize = 64 * 1024;
 
 /// Refuses a stream too short to expand to `expected_len` bytes (see [`MAX_RATIO`]), so callers
 /// can size buffers by `expected_len` once this passes.
-pub(crate) fn check_expandable(input: &[u8], expected_len: usize) -> Result<()> {
+pub fn check_expandable(input: &[u8], expected_len: usize) -> Result<()> {
     if expected_len > input.len().saturating_mul(MAX_RATIO) {
         return Err(Error::parse(
             FORMAT,
@@ -39,7 +39,7 @@ pub(crate) fn check_expandable(input: &[u8], expected_len: usize) -> Result<()> 
 /// `sink` in order as `(offset, bytes)` chunks instead of keeping it: memory stays at
 /// [`WINDOW`] + [`FLUSH`] bytes however large the declared output, so a reader that needs a few
 /// fields of a wide record never holds the whole record array.
-pub(crate) fn decompress_with(
+pub fn decompress_with(
     input: &[u8],
     expected_len: usize,
     mut sink: impl FnMut(usize, &[u8]),
@@ -122,8 +122,8 @@ pub(crate) fn decompress_with(
 }
 
 /// [`decompress_with`] collected into one buffer, for streams whose whole output is wanted.
-#[cfg(test)]
-pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
+#[cfg(any(test, feature = "testing"))]
+pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
     let mut out = Vec::with_capacity(expected_len);
     decompress_with(input, expected_len, |offset, chunk| {
         debug_assert_eq!(offset, out.len());
@@ -132,11 +132,11 @@ pub(crate) fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// A greedy LZF compressor for the tests (never used on requests): as liblzf, each position
-/// looks up the last position with the same next three bytes and takes that match when it lies
-/// within the window.
-#[cfg(test)]
-pub(crate) fn compress(input: &[u8]) -> Vec<u8> {
+/// A greedy LZF compressor for the tests and the fuzz targets (never used on requests): as
+/// liblzf, each position looks up the last position with the same next three bytes and takes
+/// that match when it lies within the window.
+#[cfg(any(test, feature = "testing"))]
+pub fn compress(input: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
     let mut last_seen = std::collections::HashMap::new();
     let mut literal_start = 0;

@@ -3,7 +3,7 @@
 
 pub mod depth;
 pub mod f32_blob;
-mod lzf;
+pub mod lzf;
 pub mod pcd;
 pub mod ply;
 mod scalar;
