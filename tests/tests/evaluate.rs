@@ -333,6 +333,24 @@ async fn an_oversized_mesh_is_resource_exhausted() {
 }
 
 #[tokio::test]
+async fn a_metre_wide_gripper_on_many_grasps_is_refused_before_any_work() {
+    let s = server();
+    let mut body = box_request(primitive_box(), 0.08);
+    let mut wide = top_down(0.3, 0.3, 0.2);
+    wide["width"] = json!(1.0);
+    body["grasps"] = Value::Array(vec![wide; 2_000]);
+    body["gripper"] = json!({"max_width": 1.0, "finger_depth": 1.0, "finger_length": 1.0});
+    assert_refused(
+        &s,
+        body,
+        413,
+        Code::ResourceExhausted,
+        &["closing queries", "50000000"],
+    )
+    .await;
+}
+
+#[tokio::test]
 async fn too_many_grasps_are_resource_exhausted() {
     let s = server();
     let mut body = box_request(primitive_box(), 0.08);
