@@ -82,7 +82,7 @@ pub async fn serve(
     if let Some(network) = network {
         pipeline = pipeline.with_network(network);
     }
-    let service = GraspService::with_objects(pipeline, objects, &config, metrics);
+    let service = GraspService::with_objects(pipeline, objects, &config, Arc::clone(&metrics));
 
     let (health, health_service) = tonic_health::server::health_reporter();
     set_health(&health, ServingStatus::NotServing).await;
@@ -110,9 +110,13 @@ pub async fn serve(
         token: token.clone(),
         metrics: config.metrics,
     });
+    let http_connections = ConnectionLimit::new(config.max_connections, config.client_timeout);
+    let grpc_connections = ConnectionLimit::new(config.max_connections, config.client_timeout);
+    metrics.watch_connections("http", http_connections.clone());
+    metrics.watch_connections("grpc", grpc_connections.clone());
     let http_serving = transport::http::serve(
         http_listener,
-        ConnectionLimit::new(config.max_connections, config.client_timeout),
+        http_connections,
         http_tls,
         config.client_timeout,
         app,
@@ -144,11 +148,7 @@ pub async fn serve(
         .add_service(health_service)
         .add_optional_service(reflection)
         .add_service(planner)
-        .serve_with_incoming_shutdown(
-            ConnectionLimit::new(config.max_connections, config.client_timeout)
-                .incoming(grpc_listener),
-            stopped(stop_rx),
-        );
+        .serve_with_incoming_shutdown(grpc_connections.incoming(grpc_listener), stopped(stop_rx));
     let mut grpc = tokio::spawn(async move { grpc_serving.await.map_err(anyhow::Error::from) });
 
     // The registration models' PPF tables are built off the request path; a request that

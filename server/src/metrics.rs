@@ -1,11 +1,13 @@
 //! A small Prometheus registry: request counts by transport, route and status, a latency
-//! histogram by transport and route, and the plans in flight. Rendered in the text exposition
-//! format 0.0.4.
+//! histogram by transport and route, the plans in flight and the open connections per port.
+//! Rendered in the text exposition format 0.0.4.
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::{Arc, Mutex};
+
+use crate::transport::connections::ConnectionLimit;
 
 /// Upper bounds (s) of the latency buckets: the Prometheus client libraries' default buckets
 /// (5 ms .. 10 s) plus 30 s, the default request timeout.
@@ -28,6 +30,8 @@ pub struct Metrics {
     requests: Mutex<BTreeMap<RequestKey, u64>>,
     latency: Mutex<BTreeMap<RouteKey, Histogram>>,
     plans_in_flight: AtomicI64,
+    /// Each listening port's connection limit, read when rendered.
+    connections: Mutex<Vec<(&'static str, ConnectionLimit)>>,
 }
 
 /// Decrements the in-flight gauge when dropped (when the blocking plan really finishes).
@@ -66,6 +70,14 @@ impl Metrics {
 
     pub fn plans_in_flight(&self) -> i64 {
         self.plans_in_flight.load(Ordering::Relaxed)
+    }
+
+    /// Reports `limit`'s open connections as `graspd_open_connections{port="<port>"}`.
+    pub fn watch_connections(&self, port: &'static str, limit: ConnectionLimit) {
+        self.connections
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .push((port, limit));
     }
 
     pub fn render(&self) -> String {
@@ -128,7 +140,21 @@ impl Metrics {
             "# HELP graspd_plans_in_flight Plans being computed now."
         )?;
         writeln!(out, "# TYPE graspd_plans_in_flight gauge")?;
-        writeln!(out, "graspd_plans_in_flight {}", self.plans_in_flight())
+        writeln!(out, "graspd_plans_in_flight {}", self.plans_in_flight())?;
+        writeln!(
+            out,
+            "# HELP graspd_open_connections Connections open on each port (at most --max-connections)."
+        )?;
+        writeln!(out, "# TYPE graspd_open_connections gauge")?;
+        let connections = self.connections.lock().unwrap_or_else(|p| p.into_inner());
+        for (port, limit) in connections.iter() {
+            writeln!(
+                out,
+                "graspd_open_connections{{port=\"{port}\"}} {}",
+                limit.open()
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -165,6 +191,27 @@ mod tests {
         assert!(text.contains(
             "graspd_request_duration_seconds_count{transport=\"http\",route=\"/plan\"} 3"
         ));
+    }
+
+    #[tokio::test]
+    async fn open_connections_are_reported_per_port() {
+        let m = Metrics::default();
+        let limit = ConnectionLimit::new(8, std::time::Duration::from_secs(5));
+        m.watch_connections("http", limit.clone());
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let _client = tokio::net::TcpStream::connect(listener.local_addr().unwrap())
+            .await
+            .unwrap();
+        let accepted = limit.accept(&listener).await;
+        assert!(
+            m.render()
+                .contains("graspd_open_connections{port=\"http\"} 1")
+        );
+        drop(accepted);
+        assert!(
+            m.render()
+                .contains("graspd_open_connections{port=\"http\"} 0")
+        );
     }
 
     #[test]
