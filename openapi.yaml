@@ -314,14 +314,62 @@ components:
           type: number
           format: double
       additionalProperties: false
+    CameraInfo:
+      type: object
+      description: |-
+        The `sensor_msgs/CameraInfo` fields of a depth camera (ROS 2 names; ROS 1's `K` and `D` are
+        accepted too).
+      required:
+      - k
+      properties:
+        d:
+          type: array
+          items:
+            type: number
+            format: double
+        distortion_model:
+          type: string
+          description: '`plumb_bob` (5 coefficients), `rational_polynomial` (8), or empty for none.'
+        height:
+          type: integer
+          format: int32
+          minimum: 0
+        k:
+          type: array
+          items:
+            type: number
+            format: double
+          description: '3×3 row-major: fx 0 cx 0 fy cy 0 0 1.'
+          maxItems: 9
+          minItems: 9
+        width:
+          type: integer
+          format: int32
+          description: The calibrated resolution; must be the image's when given.
+          minimum: 0
+      additionalProperties: false
     Cloud:
       type: object
-      description: 'The scene cloud in the camera frame: exactly one of the fields.'
+      description: |-
+        A cloud in the camera frame (a model cloud: in the model's frame): exactly one of `points`,
+        `points_b64`, `ply_b64`, `pcd_b64`, `pointcloud2`, `depth`.
       properties:
         depth:
           oneOf:
           - type: 'null'
           - $ref: '#/components/schemas/Depth'
+        normals:
+          type:
+          - array
+          - 'null'
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: |-
+            One outward unit normal per entry of `points` (only with `points`); PLY, PCD and
+            PointCloud2 carry theirs in their own fields.
         pcd_b64:
           type:
           - string
@@ -332,6 +380,10 @@ components:
           - string
           - 'null'
           description: Base64 of a PLY file (ascii or binary).
+        pointcloud2:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/PointCloud2'
         points:
           type:
           - array
@@ -408,46 +460,74 @@ components:
       additionalProperties: false
     Depth:
       type: object
-      description: A depth image (exactly one of `png_b64`, `f32_b64`) and its pinhole intrinsics in pixels.
+      description: |-
+        A depth image (exactly one of `png_b64`, `u16_b64`, `f32_b64`) with its pinhole (`fx`, `fy`,
+        `cx`, `cy`) or its `camera_info`.
       required:
       - width
       - height
-      - fx
-      - fy
-      - cx
-      - cy
-      - depth_scale
       properties:
+        camera_info:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/CameraInfo'
         cx:
-          type: number
+          type:
+          - number
+          - 'null'
           format: double
         cy:
-          type: number
+          type:
+          - number
+          - 'null'
           format: double
         depth_scale:
-          type: number
+          type:
+          - number
+          - 'null'
           format: double
-          description: Meters per stored unit (0.001 for a PNG in millimeters, 1 for f32 meters).
+          description: Meters per stored unit; default 0.001 for 16-bit depth and 1 for f32 (REP 118).
         f32_b64:
           type:
           - string
           - 'null'
-          description: Base64 of little-endian f32 depth values, row-major.
+          description: Base64 of raw f32 depth, row-major (ROS `32FC1`).
         fx:
-          type: number
+          type:
+          - number
+          - 'null'
           format: double
         fy:
-          type: number
+          type:
+          - number
+          - 'null'
           format: double
         height:
           type: integer
           format: int32
           minimum: 0
+        is_bigendian:
+          type:
+          - boolean
+          - 'null'
+          description: Byte order of raw samples (`u16_b64`, `f32_b64`); default false.
         png_b64:
           type:
           - string
           - 'null'
           description: Base64 of a 16-bit grayscale PNG.
+        step:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Bytes per row of raw samples (`sensor_msgs/Image` step); default width × sample size.
+          minimum: 0
+        u16_b64:
+          type:
+          - string
+          - 'null'
+          description: Base64 of raw 16-bit unsigned depth, row-major (ROS `16UC1`).
         width:
           type: integer
           format: int32
@@ -1015,29 +1095,6 @@ components:
           minimum: 0
         version:
           type: string
-    ModelCloud:
-      type: object
-      description: An inline model in its own frame; `normals` (outward, one per point) optional.
-      required:
-      - points
-      properties:
-        normals:
-          type:
-          - array
-          - 'null'
-          items:
-            type: array
-            items:
-              type: number
-              format: double
-        points:
-          type: array
-          items:
-            type: array
-            items:
-              type: number
-              format: double
-      additionalProperties: false
     Obstacle:
       type: object
       description: 'An oriented box to keep clear of: center pose (16 row-major numbers), full edge lengths (m).'
@@ -1307,6 +1364,74 @@ components:
           maxItems: 3
           minItems: 3
       additionalProperties: false
+    PointCloud2:
+      type: object
+      description: |-
+        A ROS `sensor_msgs/PointCloud2` (the message's fields, `data` as base64): x, y, z of any
+        datatype at any offset, other fields skipped, NaN holes of an organized cloud dropped.
+      required:
+      - fields
+      - width
+      - height
+      - point_step
+      - row_step
+      - data_b64
+      properties:
+        data_b64:
+          type: string
+          description: Base64 of `row_step × height` bytes.
+        fields:
+          type: array
+          items:
+            $ref: '#/components/schemas/PointField'
+        height:
+          type: integer
+          format: int32
+          minimum: 0
+        is_bigendian:
+          type: boolean
+        is_dense:
+          type: boolean
+        point_step:
+          type: integer
+          format: int32
+          minimum: 0
+        row_step:
+          type: integer
+          format: int32
+          minimum: 0
+        width:
+          type: integer
+          format: int32
+          minimum: 0
+      additionalProperties: false
+    PointField:
+      type: object
+      description: A `sensor_msgs/PointField`.
+      required:
+      - name
+      - offset
+      - datatype
+      properties:
+        count:
+          type: integer
+          format: int32
+          minimum: 0
+        datatype:
+          type: integer
+          format: int32
+          description: |-
+            INT8 = 1, UINT8 = 2, INT16 = 3, UINT16 = 4, INT32 = 5, UINT32 = 6, FLOAT32 = 7,
+            FLOAT64 = 8.
+          maximum: 8
+          minimum: 1
+        name:
+          type: string
+        offset:
+          type: integer
+          format: int32
+          minimum: 0
+      additionalProperties: false
     RegisterRequest:
       type: object
       description: '`/register` request: exactly one of `model_id` and `model_cloud`.'
@@ -1346,7 +1471,10 @@ components:
         model_cloud:
           oneOf:
           - type: 'null'
-          - $ref: '#/components/schemas/ModelCloud'
+          - $ref: '#/components/schemas/Cloud'
+            description: |-
+              An inline model in its own frame, in any cloud encoding (`points` may carry `normals`,
+              outward, one per point; otherwise they are estimated).
         model_id:
           type:
           - string

@@ -69,10 +69,28 @@ def png16(width, height, values):
 
 
 def depth():
+    # Flags byte: encoding (0 png16, 1 16UC1, 2 32FC1) + 4 for plumb_bob + 8 for big-endian;
+    # then width, height and the row step (0: packed).
     w, h = 4, 3
-    head = lambda encoding: bytes([encoding]) + struct.pack("<HH", w, h)
-    write("depth", "png16", head(0) + png16(w, h, [700 + i for i in range(w * h)]))
-    write("depth", "f32", head(1) + struct.pack(f"<{w * h}f", *[0.7 + 0.001 * i for i in range(w * h)]))
+    head = lambda flags, step=0: bytes([flags]) + struct.pack("<HHH", w, h, step)
+    values = [700 + i for i in range(w * h)]
+    write("depth", "png16", head(0) + png16(w, h, values))
+    write("depth", "u16", head(1) + struct.pack(f"<{w * h}H", *values))
+    write("depth", "u16_be_padded", head(1 + 8, 2 * w + 2)
+          + b"".join(struct.pack(f">{w}H", *values[r * w:(r + 1) * w]) + b"\0\0" for r in range(h)))
+    write("depth", "f32_distorted", head(2 + 4) + struct.pack(f"<{w * h}f", *[0.7 + 0.001 * i for i in range(w * h)]))
+
+
+def pointcloud2():
+    # Header: width, height, point_step, row_step (u16 each), flags (1: big-endian), then
+    # x, y, z as (offset, datatype) byte pairs; the rest is data.
+    w, h, step = 4, 2, 32
+    head = struct.pack("<HHHHB", w, h, step, w * step, 0) + bytes([0, 7, 4, 7, 8, 7])
+    body = b"".join(struct.pack("<3f4xf12x", x, y, z, 0.5) for x, y, z in POINTS)
+    write("pointcloud2", "xyzrgb", head + body)
+    head64 = struct.pack("<HHHHB", 8, 1, 24, 8 * 24, 1) + bytes([16, 8, 0, 8, 8, 8])
+    body64 = b"".join(struct.pack(">ddd", y, z, x) for x, y, z in POINTS)
+    write("pointcloud2", "f64_big_endian", head64 + body64)
 
 
 def stl():
@@ -98,5 +116,5 @@ def rest_requests():
          "no_table": True, "seed": 1}).encode())
 
 
-for make in (ply, pcd, lzf, depth, stl, rest_requests):
+for make in (ply, pcd, lzf, depth, pointcloud2, stl, rest_requests):
     make()

@@ -2,6 +2,7 @@
 //! poses, points, planes, obstacles, the robot and the gripper overrides as the same numbers, and
 //! each becomes a domain value (or an InvalidArgument naming the field) here.
 
+use grasp_core::cloud::io::{CameraInfo, CloudInput, Distortion, Intrinsics};
 use grasp_core::geometry::{Aabb, OrientedBox, Plane};
 use grasp_core::grasp::Grasp;
 use grasp_core::gripper::{GripperGeometry, GripperOverrides};
@@ -66,6 +67,55 @@ pub fn point(field: &str, values: &[Real]) -> Result<Point> {
         ));
     }
     Ok(Point::new(x, y, z))
+}
+
+/// Explicit points of the cloud field `field`, with one normal each or none.
+pub fn points_with_normals(
+    field: &str,
+    points: Vec<Point>,
+    normals: Option<Vec<Vector>>,
+) -> Result<CloudInput> {
+    if let Some(n) = &normals
+        && n.len() != points.len()
+    {
+        return Err(Error::invalid(
+            format!("{field}.normals"),
+            format!(
+                "needs one normal per point ({} points), got {}",
+                points.len(),
+                n.len()
+            ),
+        ));
+    }
+    Ok(CloudInput::Points { points, normals })
+}
+
+/// A depth image's pinhole and lens: its own fx, fy, cx, cy (no distortion), or its
+/// CameraInfo's K and D; exactly one of them (`field` names the depth image).
+pub fn depth_lens(
+    field: &str,
+    pinhole: Option<Intrinsics>,
+    camera_info: Option<&CameraInfo>,
+    width: u32,
+    height: u32,
+) -> Result<(Intrinsics, Distortion)> {
+    match (pinhole, camera_info) {
+        (Some(k), None) => Ok((k, Distortion::None)),
+        (None, Some(info)) => info.lens(width, height).map_err(|e| match e {
+            Error::InvalidArgument { field: f, reason } => {
+                Error::invalid(format!("{field}.{f}"), reason)
+            }
+            other => other,
+        }),
+        (Some(_), Some(_)) => Err(Error::invalid(
+            field,
+            "give fx, fy, cx, cy or camera_info, not both",
+        )),
+        (None, None) => Err(Error::invalid(
+            field,
+            "needs its intrinsics: fx, fy, cx, cy, or camera_info",
+        )),
+    }
 }
 
 /// Obstacle `index`: its center pose (16 numbers) and full edge lengths (3 numbers, m).

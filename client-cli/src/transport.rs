@@ -153,6 +153,7 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         // The gRPC contract carries f32 points (sensor precision).
         CloudFile::Points(p) => Data::Points(pb::Points {
             xyz: p.iter().flatten().map(|v| *v as f32).collect(),
+            normals: vec![],
         }),
     };
     let request = pb::PlanRequest {

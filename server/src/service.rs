@@ -270,7 +270,7 @@ mod tests {
     #[tokio::test]
     async fn core_errors_come_back_with_their_kind() {
         let s = service(2);
-        let mut r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
+        let mut r = PlanRequest::new(CloudInput::points(vec![Point::origin()]));
         r.max_grasps = 0;
         let e = s.plan(None, move || Ok(r)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::InvalidArgument);
@@ -282,7 +282,7 @@ mod tests {
     async fn saturated_service_is_overloaded_with_a_retry_hint() {
         let s = service(1);
         let held = hold_slot(&s).await;
-        let r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
+        let r = PlanRequest::new(CloudInput::points(vec![Point::origin()]));
         let again = r.clone();
         let e = s.plan(None, move || Ok(again)).await.unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Overloaded);
@@ -319,7 +319,7 @@ mod tests {
         let slow_decode = || {
             // Longer than the caller's budget, as a large upload's decoding would be.
             std::thread::sleep(Duration::from_millis(200));
-            Ok(PlanRequest::new(CloudInput::Points(vec![Point::origin()])))
+            Ok(PlanRequest::new(CloudInput::points(vec![Point::origin()])))
         };
         let deadline = Instant::now() + Duration::from_millis(20);
         let e = s.plan(Some(deadline), slow_decode).await.unwrap_err();
@@ -334,7 +334,7 @@ mod tests {
             tokio::time::sleep(Duration::from_millis(10)).await;
         }
         assert_eq!(s.metrics().plans_in_flight(), 0);
-        let r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
+        let r = PlanRequest::new(CloudInput::points(vec![Point::origin()]));
         assert_ne!(
             s.plan(None, move || Ok(r)).await.unwrap_err().kind(),
             ErrorKind::Overloaded
@@ -346,7 +346,7 @@ mod tests {
         let s = service(1);
         let held = hold_slot(&s).await;
         let r = RegisterRequest::new(
-            CloudInput::Points(vec![Point::origin()]),
+            CloudInput::points(vec![Point::origin()]),
             ModelSource::Id("door_handle".into()),
         );
         let again = r.clone();

@@ -52,6 +52,7 @@ pub fn grpc_request(points: &[[f32; 3]], seed: u64) -> pb::PlanRequest {
         cloud: Some(pb::Cloud {
             data: Some(pb::cloud::Data::Points(pb::Points {
                 xyz: points.iter().flatten().copied().collect(),
+                normals: vec![],
             })),
         }),
         task: Some(pb::Task {

@@ -38,7 +38,10 @@ async fn empty_cloud() {
     assert_words(&message, &["no points"]);
     let r = grpc_plan(
         &s,
-        scene::grpc_cloud(Data::Points(pb::Points { xyz: vec![] })),
+        scene::grpc_cloud(Data::Points(pb::Points {
+            xyz: vec![],
+            normals: vec![],
+        })),
     )
     .await;
     assert_status(r, Code::InvalidArgument, &["no points"]);
@@ -61,6 +64,7 @@ async fn all_nan_cloud() {
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
             xyz: vec![f32::NAN; 300],
+            normals: vec![],
         })),
     );
     assert_status(r.await, Code::InvalidArgument, &["no finite points", "100"]);
@@ -117,6 +121,7 @@ async fn ten_million_points_exceed_the_documented_limit() {
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
             xyz: vec![0.5; 3 * N],
+            normals: vec![],
         })),
     )
     .await;
@@ -143,7 +148,10 @@ async fn malformed_json() {
     // The gRPC analog of a malformed body is a cloud that is not x, y, z triples.
     let r = grpc_plan(
         &s,
-        scene::grpc_cloud(Data::Points(pb::Points { xyz: vec![0.0; 4] })),
+        scene::grpc_cloud(Data::Points(pb::Points {
+            xyz: vec![0.0; 4],
+            normals: vec![],
+        })),
     )
     .await;
     assert_status(r, Code::InvalidArgument, &["cloud.points.xyz", "4 numbers"]);

@@ -91,11 +91,13 @@ fn rest_model() -> Value {
     json!({"points": points, "normals": normals})
 }
 
-fn grpc_model() -> pb::ModelCloud {
+fn grpc_model() -> pb::Cloud {
     let (points, normals): (Vec<_>, Vec<_>) = l_model().into_iter().unzip();
-    pb::ModelCloud {
-        xyz: points.into_iter().flatten().collect(),
-        normals: normals.into_iter().flatten().collect(),
+    pb::Cloud {
+        data: Some(pb::cloud::Data::Points(pb::Points {
+            xyz: points.into_iter().flatten().collect(),
+            normals: normals.into_iter().flatten().collect(),
+        })),
     }
 }
 
@@ -103,6 +105,7 @@ fn grpc_points(points: &[[f32; 3]]) -> pb::Cloud {
     pb::Cloud {
         data: Some(pb::cloud::Data::Points(pb::Points {
             xyz: points.iter().flatten().copied().collect(),
+            normals: vec![],
         })),
     }
 }
@@ -251,12 +254,57 @@ async fn a_model_over_the_limit_is_refused_for_its_size() {
     let (code, message) = rest_error(status, &body, 413);
     assert_eq!(code, "too_many_points");
     assert!(message.contains(&n.to_string()), "{message}");
-    let model = pb::ModelCloud {
-        xyz: points.into_iter().flatten().collect(),
-        normals: vec![],
+    let model = pb::Cloud {
+        data: Some(pb::cloud::Data::Points(pb::Points {
+            xyz: points.into_iter().flatten().collect(),
+            normals: vec![],
+        })),
     };
     let e = grpc_register(request(grpc_points(&view), Model::ModelCloud(model)))
         .await
         .unwrap_err();
     assert_eq!(e.code(), Code::ResourceExhausted, "{e:?}");
+}
+
+#[tokio::test]
+async fn a_model_cloud_in_any_encoding_registers_as_its_points() {
+    use base64::Engine;
+    let view = view();
+    let points: Vec<[f32; 3]> = l_model().into_iter().map(|(p, _)| p).collect();
+    let packed: Vec<u8> = points
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&packed);
+    let mut poses = Vec::new();
+    for model in [json!({"points": points}), json!({"points_b64": b64})] {
+        let (status, body) = rest_register(json!({
+            "cloud": {"points": view}, "model_cloud": model, "no_table": true, "seed": 1
+        }))
+        .await;
+        assert_eq!(status, 200, "{body}");
+        poses.push(body["pose"].clone());
+    }
+    assert_eq!(poses[0], poses[1]);
+    let pose: Vec<f64> = serde_json::from_value(poses[0].clone()).unwrap();
+    let (rot, trans) = error(&pose);
+    assert!(rot < 2.0 && trans < 0.005, "{rot}° {trans} m");
+
+    let blob = pb::Cloud {
+        data: Some(pb::cloud::Data::PointsF32(packed)),
+    };
+    let g = grpc_register(request(grpc_points(&view), Model::ModelCloud(blob)))
+        .await
+        .unwrap();
+    let rest: Vec<f64> = serde_json::from_value(poses[1].clone()).unwrap();
+    assert_eq!(g.pose, rest);
+
+    // Normals go with explicit points only.
+    let (status, body) = rest_register(json!({
+        "cloud": {"points": view}, "model_cloud": {"points_b64": b64, "normals": [[0, 0, 1]]}
+    }))
+    .await;
+    let (_, message) = rest_error(status, &body, 400);
+    assert!(message.contains("model_cloud.normals"), "{message}");
 }

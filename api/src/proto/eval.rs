@@ -2,7 +2,9 @@
 //! edge, exhaustively destructured), domain request → wire (for clients, and the round-trip
 //! test), domain response → wire.
 
-use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage};
+use grasp_core::cloud::io::CloudInput;
+
+use super::cloud::pb_cloud;
 use grasp_core::eval::{
     self as core, Contact, EvalObject, EvalScene, EvalTarget, GroundTruthInput, ObjectSource,
     Verdict,
@@ -276,43 +278,6 @@ fn pb_object(o: &EvalObject) -> pb::EvalObject {
         label: *label,
         name: name.clone().unwrap_or_default(),
     }
-}
-
-/// The wire form of a cloud input (explicit points as f32, the contract's precision).
-pub fn pb_cloud(cloud: &CloudInput) -> pb::Cloud {
-    use pb::cloud::Data;
-    let data = match cloud {
-        CloudInput::Points(points) => Data::Points(pb::Points {
-            xyz: points
-                .iter()
-                .flat_map(|p| p.coords.iter().map(|&v| v as f32))
-                .collect(),
-        }),
-        CloudInput::F32Blob(bytes) => Data::PointsF32(bytes.clone()),
-        CloudInput::Ply(bytes) => Data::Ply(bytes.clone()),
-        CloudInput::Pcd(bytes) => Data::Pcd(bytes.clone()),
-        CloudInput::Depth(DepthImage {
-            encoding,
-            data,
-            width,
-            height,
-            intrinsics,
-            depth_scale,
-        }) => Data::Depth(pb::DepthImage {
-            data: Some(match encoding {
-                DepthEncoding::Png16 => pb::depth_image::Data::Png16(data.clone()),
-                DepthEncoding::F32 => pb::depth_image::Data::F32(data.clone()),
-            }),
-            width: *width,
-            height: *height,
-            fx: intrinsics.fx,
-            fy: intrinsics.fy,
-            cx: intrinsics.cx,
-            cy: intrinsics.cy,
-            depth_scale: *depth_scale,
-        }),
-    };
-    pb::Cloud { data: Some(data) }
 }
 
 impl From<&core::EvaluateResponse> for pb::EvaluateResponse {

@@ -2,6 +2,7 @@
 //! domain request, domain response → wire response (and a domain evaluation request → wire, for
 //! clients and the round-trip test).
 
+pub mod cloud;
 pub mod eval;
 pub mod plan;
 pub mod plan_request;

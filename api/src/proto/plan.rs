@@ -1,8 +1,8 @@
-//! `Plan` conversions: wire request → domain request, domain response → wire response; the
-//! cloud message, and the wire names whose empty string is the default.
+//! `Plan` conversions: wire request → domain request, domain response → wire response, and the
+//! wire names whose empty string is the default.
 
-use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
-use grasp_core::math::{Point, Real, pose_to_row_major, quaternion_wxyz};
+use grasp_core::cloud::io::CloudInput;
+use grasp_core::math::{pose_to_row_major, quaternion_wxyz};
 use grasp_core::pipeline::{self as core, PlannerKind, RejectReason};
 use grasp_core::robot::{SampledSegment, SampledTrajectory};
 use grasp_core::task::TaskKind;
@@ -81,71 +81,6 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
         request.return_rejected = return_rejected;
         Ok(request)
     }
-}
-
-impl TryFrom<pb::Cloud> for CloudInput {
-    type Error = Error;
-
-    fn try_from(value: pb::Cloud) -> Result<Self> {
-        let pb::Cloud { data } = value;
-        use pb::cloud::Data;
-        match data {
-            None => Err(Error::invalid(
-                "cloud",
-                "set exactly one of points, points_f32, ply, pcd, depth",
-            )),
-            Some(Data::Points(pb::Points { xyz })) => points_from_xyz("cloud.points.xyz", &xyz),
-            Some(Data::PointsF32(bytes)) => Ok(CloudInput::F32Blob(bytes)),
-            Some(Data::Ply(bytes)) => Ok(CloudInput::Ply(bytes)),
-            Some(Data::Pcd(bytes)) => Ok(CloudInput::Pcd(bytes)),
-            Some(Data::Depth(depth)) => {
-                let pb::DepthImage {
-                    data,
-                    width,
-                    height,
-                    fx,
-                    fy,
-                    cx,
-                    cy,
-                    depth_scale,
-                } = depth;
-                use pb::depth_image::Data as Depth;
-                let (encoding, data) = match data {
-                    Some(Depth::Png16(bytes)) => (DepthEncoding::Png16, bytes),
-                    Some(Depth::F32(bytes)) => (DepthEncoding::F32, bytes),
-                    None => {
-                        return Err(Error::invalid(
-                            "cloud.depth",
-                            "set exactly one of png16, f32",
-                        ));
-                    }
-                };
-                Ok(CloudInput::Depth(DepthImage {
-                    encoding,
-                    data,
-                    width,
-                    height,
-                    intrinsics: Intrinsics { fx, fy, cx, cy },
-                    depth_scale,
-                }))
-            }
-        }
-    }
-}
-
-/// Packed x, y, z floats into points. Non-finite values pass: the pipeline drops and counts them.
-pub fn points_from_xyz(field: &str, xyz: &[f32]) -> Result<CloudInput> {
-    if !xyz.len().is_multiple_of(3) {
-        return Err(Error::invalid(
-            field,
-            format!("needs x, y, z triples, got {} numbers", xyz.len()),
-        ));
-    }
-    let points = xyz
-        .chunks_exact(3)
-        .map(|c| Point::new(Real::from(c[0]), Real::from(c[1]), Real::from(c[2])))
-        .collect();
-    Ok(CloudInput::Points(points))
 }
 
 /// A task name; the empty string is the default (`pick`).

@@ -10,7 +10,7 @@ use grasp_core::math::pose_to_row_major;
 use grasp_core::pipeline::{self as core, default_camera_to_base};
 use grasp_core::task::TaskParams;
 
-use super::eval::pb_cloud;
+use super::cloud::pb_cloud;
 use super::task::frame_out;
 use crate::pb;
 
@@ -152,7 +152,7 @@ mod tests {
     #[test]
     fn every_set_field_survives_the_wire() {
         // f32-exact coordinates: the contract carries explicit points as f32.
-        let mut request = core::PlanRequest::new(CloudInput::Points(vec![
+        let mut request = core::PlanRequest::new(CloudInput::points(vec![
             Point::new(0.25, -0.5, 0.75),
             Point::new(0.125, 0.0, 1.0),
         ]));

@@ -1,7 +1,7 @@
 use grasp_core::ErrorKind;
 use grasp_core::geometry::OrientedBox;
 use grasp_core::grasp::Grasp;
-use grasp_core::math::{Pose, Rotation, Vector, na};
+use grasp_core::math::{Point, Pose, Real, Rotation, Vector, na};
 use grasp_core::task::FunctionalKind;
 use proptest::prelude::*;
 
@@ -9,7 +9,10 @@ use super::*;
 
 fn cloud(xyz: Vec<f32>) -> Option<pb::Cloud> {
     Some(pb::Cloud {
-        data: Some(pb::cloud::Data::Points(pb::Points { xyz })),
+        data: Some(pb::cloud::Data::Points(pb::Points {
+            xyz,
+            normals: vec![],
+        })),
     })
 }
 
@@ -29,7 +32,7 @@ fn err(r: pb::PlanRequest) -> String {
 #[test]
 fn unset_fields_take_the_spec_defaults() {
     let r = core::PlanRequest::try_from(request()).unwrap();
-    let want = core::PlanRequest::new(CloudInput::Points(vec![
+    let want = core::PlanRequest::new(CloudInput::points(vec![
         Point::new(0.0, 0.0, 0.5),
         Point::new(Real::from(0.1f32), 0.0, 0.5),
     ]));
@@ -157,7 +160,46 @@ fn depth_images_need_one_encoding() {
             ..Default::default()
         })),
     });
-    assert!(err(p).contains("png16, f32"));
+    assert!(err(p).contains("png16, mono16, f32"));
+}
+
+#[test]
+fn ros_layouts_are_checked_at_the_edge_with_their_field_paths() {
+    let mut p = request();
+    p.cloud = Some(pb::Cloud {
+        data: Some(pb::cloud::Data::Pointcloud2(pb::PointCloud2 {
+            fields: vec![pb::PointField {
+                name: "x".into(),
+                offset: 0,
+                datatype: 263,
+                count: 1,
+            }],
+            ..Default::default()
+        })),
+    });
+    assert!(err(p.clone()).contains("cloud.pointcloud2.fields[0].datatype"));
+    p.cloud = Some(pb::Cloud {
+        data: Some(pb::cloud::Data::Depth(pb::DepthImage {
+            data: Some(pb::depth_image::Data::Mono16(vec![0; 8])),
+            width: 2,
+            height: 2,
+            camera_info: Some(pb::CameraInfo {
+                k: vec![1.0; 4],
+                ..Default::default()
+            }),
+            ..Default::default()
+        })),
+    });
+    assert!(err(p.clone()).contains("cloud.depth.camera_info.k"));
+    p.cloud = Some(pb::Cloud {
+        data: Some(pb::cloud::Data::Depth(pb::DepthImage {
+            data: Some(pb::depth_image::Data::Mono16(vec![0; 8])),
+            width: 2,
+            height: 2,
+            ..Default::default()
+        })),
+    });
+    assert!(err(p).contains("fx, fy, cx, cy, or camera_info"));
 }
 
 #[test]

@@ -2,50 +2,13 @@
 //! same validation as the REST shapes, through the shared helpers of [`crate::fields`]).
 
 use grasp_core::cloud::io::CloudInput;
-use grasp_core::math::{Point, Real, Vector, pose_to_row_major};
+use grasp_core::math::pose_to_row_major;
 use grasp_core::registration::{ModelSource, RegisterRequest, RegisterResponse, TableChoice};
 use grasp_core::{Error, Result};
 
+use super::cloud::cloud_input;
 use crate::fields::{plane, pose};
 use crate::pb;
-
-/// x, y, z triples of a packed f32 array (finiteness is [`ModelSource::inline_cloud`]'s check).
-fn triples(field: &str, xyz: &[f32]) -> Result<Vec<[Real; 3]>> {
-    if !xyz.len().is_multiple_of(3) {
-        return Err(Error::invalid(
-            field,
-            format!("needs a multiple of 3 numbers, got {}", xyz.len()),
-        ));
-    }
-    Ok(xyz
-        .chunks_exact(3)
-        .map(|c| [c[0] as Real, c[1] as Real, c[2] as Real])
-        .collect())
-}
-
-/// An inline model from packed points and (optionally) as many packed normals.
-pub fn model_cloud(xyz: &[f32], normals: &[f32]) -> Result<ModelSource> {
-    if !normals.is_empty() && normals.len() != xyz.len() {
-        return Err(Error::invalid(
-            "model_cloud.normals",
-            format!(
-                "needs one normal per point ({} numbers), got {}",
-                xyz.len(),
-                normals.len()
-            ),
-        ));
-    }
-    ModelSource::inline_cloud(
-        triples("model_cloud.xyz", xyz)?
-            .into_iter()
-            .map(Point::from)
-            .collect(),
-        (!normals.is_empty())
-            .then(|| triples("model_cloud.normals", normals))
-            .transpose()?
-            .map(|n| n.into_iter().map(Vector::from).collect()),
-    )
-}
 
 impl TryFrom<pb::RegisterRequest> for RegisterRequest {
     type Error = Error;
@@ -66,8 +29,8 @@ impl TryFrom<pb::RegisterRequest> for RegisterRequest {
         let cloud = cloud.ok_or_else(|| Error::invalid("cloud", "is required"))?;
         let model = match model {
             Some(pb::register_request::Model::ModelId(id)) => ModelSource::Id(id),
-            Some(pb::register_request::Model::ModelCloud(pb::ModelCloud { xyz, normals })) => {
-                model_cloud(&xyz, &normals)?
+            Some(pb::register_request::Model::ModelCloud(cloud)) => {
+                ModelSource::Cloud(cloud_input("model_cloud", cloud)?)
             }
             None => return Err(Error::invalid("model", "needs model_id or model_cloud")),
         };

@@ -12,8 +12,9 @@ use grasp_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::cloud::Cloud;
 use super::ordered::OrderedMap;
-use super::plan::{Cloud, Gripper, Plane};
+use super::plan::{Gripper, Plane};
 use crate::{fields, pb};
 
 /// `/evaluate` request: grasps and exactly one of `scene` (known shapes) or `cloud`.

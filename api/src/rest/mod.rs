@@ -3,6 +3,7 @@
 //! [`crate::transcode`]). Requests refuse unknown fields, so that a typo is a 400, not
 //! a silently ignored option. The OpenAPI contract is generated from these types.
 
+mod cloud;
 mod eval;
 mod grasp;
 mod ordered;
@@ -11,6 +12,7 @@ mod register;
 mod robot;
 mod task;
 
+pub use cloud::{CameraInfo, Cloud, Depth, PointCloud2, PointField, cloud_input};
 pub use eval::{
     AngleError, Contact, EvalCloudStats, EvalMetrics, EvalObject, EvalScene, EvaluateRequest,
     EvaluateResponse, EvaluatedObject, GraspInput, GroundTruthGrasp, Mesh, Shape, Verdict,
@@ -18,9 +20,9 @@ pub use eval::{
 pub use grasp::{Grasp, Trajectory, TrajectorySegment};
 pub use ordered::OrderedMap;
 pub use plan::{
-    Cloud, CloudStats, Depth, ErrorBody, ErrorDetail, Gripper, Model, Obstacle, PlanRequest,
-    PlanResponse, Plane, Status, Workspace,
+    CloudStats, ErrorBody, ErrorDetail, Gripper, Model, Obstacle, PlanRequest, PlanResponse, Plane,
+    Status, Workspace,
 };
-pub use register::{Hypothesis, ModelCloud, RegisterRequest, RegisterResponse, TaskFrame};
+pub use register::{Hypothesis, RegisterRequest, RegisterResponse, TaskFrame};
 pub use robot::Robot;
 pub use task::{GraspTask, PlanRegistration, PlanTaskFrame, RejectedGrasp, Task, TaskFrameInput};

@@ -1,14 +1,13 @@
 //! `/plan`'s REST shapes (and the cloud, gripper, plane and error bodies the other endpoints
 //! share), converted to and from the core's domain types.
 
-use base64::Engine;
-use base64::engine::general_purpose::STANDARD as BASE64;
-use grasp_core::cloud::io::{CloudInput, DepthEncoding, DepthImage, Intrinsics};
+use grasp_core::cloud::io::CloudInput;
 use grasp_core::pipeline::{self as core};
 use grasp_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::cloud::Cloud;
 use super::grasp::Grasp;
 use super::ordered::OrderedMap;
 use super::robot::Robot;
@@ -64,45 +63,6 @@ pub struct PlanRequest {
     /// Return the rejected candidates (`rejected_grasps`), at most 16 per reason; default false.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub return_rejected: Option<bool>,
-}
-
-/// The scene cloud in the camera frame: exactly one of the fields.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Cloud {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points: Option<Vec<[f64; 3]>>,
-    /// Base64 of little-endian f32 x, y, z, x, y, z, ...
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points_b64: Option<String>,
-    /// Base64 of a PLY file (ascii or binary).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ply_b64: Option<String>,
-    /// Base64 of a PCD file (ascii or binary).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pcd_b64: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depth: Option<Depth>,
-}
-
-/// A depth image (exactly one of `png_b64`, `f32_b64`) and its pinhole intrinsics in pixels.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Depth {
-    /// Base64 of a 16-bit grayscale PNG.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub png_b64: Option<String>,
-    /// Base64 of little-endian f32 depth values, row-major.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub f32_b64: Option<String>,
-    pub width: u32,
-    pub height: u32,
-    pub fx: f64,
-    pub fy: f64,
-    pub cx: f64,
-    pub cy: f64,
-    /// Meters per stored unit (0.001 for a PNG in millimeters, 1 for f32 meters).
-    pub depth_scale: f64,
 }
 
 /// Overrides of the default gripper geometry (m, kg; DESIGN.md §2); omitted fields keep it.
@@ -292,110 +252,6 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
         request.return_rejected = return_rejected.unwrap_or(false);
         Ok(request)
     }
-}
-
-const CLOUD_FIELDS: &str = "points, points_b64, ply_b64, pcd_b64, depth";
-
-impl TryFrom<Cloud> for CloudInput {
-    type Error = Error;
-
-    fn try_from(value: Cloud) -> Result<Self> {
-        let Cloud {
-            points,
-            points_b64,
-            ply_b64,
-            pcd_b64,
-            depth,
-        } = value;
-        let given: Vec<&str> = [
-            ("points", points.is_some()),
-            ("points_b64", points_b64.is_some()),
-            ("ply_b64", ply_b64.is_some()),
-            ("pcd_b64", pcd_b64.is_some()),
-            ("depth", depth.is_some()),
-        ]
-        .into_iter()
-        .filter_map(|(name, set)| set.then_some(name))
-        .collect();
-        if given.len() != 1 {
-            let got = if given.is_empty() {
-                "none".to_owned()
-            } else {
-                given.join(" and ")
-            };
-            return Err(Error::invalid(
-                "cloud",
-                format!("needs exactly one of {CLOUD_FIELDS}; got {got}"),
-            ));
-        }
-        if let Some(points) = points {
-            return Ok(CloudInput::Points(
-                points
-                    .into_iter()
-                    .map(|[x, y, z]| [x, y, z].into())
-                    .collect(),
-            ));
-        }
-        if let Some(b64) = points_b64 {
-            return Ok(CloudInput::F32Blob(decode_b64("cloud.points_b64", &b64)?));
-        }
-        if let Some(b64) = ply_b64 {
-            return Ok(CloudInput::Ply(decode_b64("cloud.ply_b64", &b64)?));
-        }
-        if let Some(b64) = pcd_b64 {
-            return Ok(CloudInput::Pcd(decode_b64("cloud.pcd_b64", &b64)?));
-        }
-        let Some(Depth {
-            png_b64,
-            f32_b64,
-            width,
-            height,
-            fx,
-            fy,
-            cx,
-            cy,
-            depth_scale,
-        }) = depth
-        else {
-            return Err(Error::Internal(
-                "cloud field count checked but none set".into(),
-            ));
-        };
-        let (encoding, data) = match (png_b64, f32_b64) {
-            (Some(png), None) => (
-                DepthEncoding::Png16,
-                decode_b64("cloud.depth.png_b64", &png)?,
-            ),
-            (None, Some(f)) => (DepthEncoding::F32, decode_b64("cloud.depth.f32_b64", &f)?),
-            (png, f) => {
-                return Err(Error::invalid(
-                    "cloud.depth",
-                    format!(
-                        "needs exactly one of png_b64, f32_b64; got {}",
-                        if png.is_some() && f.is_some() {
-                            "both"
-                        } else {
-                            "none"
-                        }
-                    ),
-                ));
-            }
-        };
-        Ok(CloudInput::Depth(DepthImage {
-            encoding,
-            data,
-            width,
-            height,
-            intrinsics: Intrinsics { fx, fy, cx, cy },
-            depth_scale,
-        }))
-    }
-}
-
-fn decode_b64(field: &str, text: &str) -> Result<Vec<u8>> {
-    BASE64
-        .decode(text)
-        .map_err(|e| Error::invalid(field, format!("is not valid base64: {e}")))
 }
 
 #[cfg(test)]

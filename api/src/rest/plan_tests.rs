@@ -14,7 +14,7 @@ fn parse(json: &str) -> Result<core::PlanRequest> {
 #[test]
 fn minimal_request_takes_the_defaults() {
     let r = parse(r#"{"cloud": {"points": [[0, 0, 0.5], [0.1, 0, 0.5]]}}"#).unwrap();
-    let want = core::PlanRequest::new(CloudInput::Points(vec![
+    let want = core::PlanRequest::new(CloudInput::points(vec![
         Point::new(0.0, 0.0, 0.5),
         Point::new(0.1, 0.0, 0.5),
     ]));
@@ -61,7 +61,36 @@ fn cloud_needs_exactly_one_representation() {
     let msg = invalid(
         r#"{"cloud": {"depth": {"width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "depth_scale": 1}}}"#,
     );
-    assert!(msg.contains("png_b64, f32_b64; got none"), "{msg}");
+    assert!(msg.contains("png_b64, u16_b64, f32_b64; got none"), "{msg}");
+    let msg = invalid(
+        r#"{"cloud": {"depth": {"u16_b64": "", "width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0}}}"#,
+    );
+    assert!(msg.contains("all of fx, fy, cx, cy"), "{msg}");
+    let msg = invalid(
+        r#"{"cloud": {"depth": {"png_b64": "", "width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "step": 2}}}"#,
+    );
+    assert!(msg.contains("not a PNG"), "{msg}");
+    let msg = invalid(r#"{"cloud": {"ply_b64": "", "normals": [[0, 0, 1]]}}"#);
+    assert!(msg.contains("cloud.normals"), "{msg}");
+    let msg = invalid(r#"{"cloud": {"points": [[0, 0, 1]], "normals": []}}"#);
+    assert!(msg.contains("one normal per point"), "{msg}");
+}
+
+#[test]
+fn camera_info_takes_ros_1_and_ros_2_names() {
+    for (k, d) in [("k", "d"), ("K", "D")] {
+        let body = format!(
+            r#"{{"cloud": {{"depth": {{"u16_b64": "AAA=", "width": 1, "height": 1,
+                "camera_info": {{"{k}": [1, 0, 0, 0, 1, 0, 0, 0, 1], "{d}": [], "distortion_model": ""}}}}}}}}"#
+        );
+        let r = parse(&body).unwrap();
+        let CloudInput::Depth(image) = r.cloud else {
+            panic!("a depth image: {:?}", r.cloud)
+        };
+        assert_eq!(image.encoding, grasp_core::cloud::io::DepthEncoding::Mono16);
+        assert_eq!(image.depth_scale, 0.001);
+        assert_eq!(image.intrinsics.fx, 1.0);
+    }
 }
 
 #[test]

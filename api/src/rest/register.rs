@@ -2,14 +2,14 @@
 //! `pose`, `fitness`, `rmse`, `iterations`, `hypotheses`, `timings_ms` out.
 
 use grasp_core::cloud::io::CloudInput;
-use grasp_core::math::{Point, Vector};
 use grasp_core::registration::{self as core, ModelSource, TableChoice};
 use grasp_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::cloud::{Cloud, cloud_input};
 use super::ordered::OrderedMap;
-use super::plan::{Cloud, Plane};
+use super::plan::Plane;
 use crate::fields;
 
 /// `/register` request: exactly one of `model_id` and `model_cloud`.
@@ -22,8 +22,10 @@ pub struct RegisterRequest {
     /// (alias `kettle`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_id: Option<String>,
+    /// An inline model in its own frame, in any cloud encoding (`points` may carry `normals`,
+    /// outward, one per point; otherwise they are estimated).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model_cloud: Option<ModelCloud>,
+    pub model_cloud: Option<Cloud>,
     /// T_init, model → scene, 16 row-major numbers.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init_pose: Option<Vec<f64>>,
@@ -47,15 +49,6 @@ pub struct RegisterRequest {
     pub no_upright: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
-}
-
-/// An inline model in its own frame; `normals` (outward, one per point) optional.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ModelCloud {
-    pub points: Vec<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub normals: Option<Vec<[f64; 3]>>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -115,10 +108,7 @@ impl TryFrom<RegisterRequest> for core::RegisterRequest {
         } = value;
         let model = match (model_id, model_cloud) {
             (Some(id), None) => ModelSource::Id(id),
-            (None, Some(ModelCloud { points, normals })) => ModelSource::inline_cloud(
-                points.into_iter().map(Point::from).collect(),
-                normals.map(|n| n.into_iter().map(Vector::from).collect()),
-            )?,
+            (None, Some(cloud)) => ModelSource::Cloud(cloud_input("model_cloud", cloud)?),
             _ => {
                 return Err(Error::invalid(
                     "model",

@@ -6,7 +6,7 @@ use grasp_core::{Error, Result};
 
 use super::{array, stage_timings};
 use crate::pb;
-use crate::proto::eval::pb_cloud;
+use crate::proto::cloud::pb_cloud;
 use crate::rest::{
     AngleError, Contact, EvalCloudStats, EvalMetrics, EvalObject, EvalScene, EvaluateRequest,
     EvaluateResponse, EvaluatedObject, GraspInput, GroundTruthGrasp, Mesh, OrderedMap, Plane,

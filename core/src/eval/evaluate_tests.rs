@@ -364,7 +364,7 @@ fn a_cloud_with_a_table_plane_scores_like_the_shapes() {
         EvaluateRequest::new(
             known_grasps(),
             EvalTarget::Cloud {
-                cloud: CloudInput::Points(box_cloud()),
+                cloud: CloudInput::points(box_cloud()),
                 table,
             },
         )

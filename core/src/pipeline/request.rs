@@ -187,7 +187,7 @@ mod tests {
     #[test]
     fn validate_rejects_out_of_range_fields() {
         let limits = Limits::default();
-        let mut r = PlanRequest::new(CloudInput::Points(vec![Point::origin()]));
+        let mut r = PlanRequest::new(CloudInput::points(vec![Point::origin()]));
         assert!(r.validate(&limits).is_ok());
         r.max_grasps = 0;
         assert!(r.validate(&limits).is_err());

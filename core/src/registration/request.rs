@@ -173,10 +173,8 @@ impl ModelLibrary {
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelSource {
     Id(String),
-    Cloud {
-        points: Vec<Point>,
-        normals: Option<Vec<Vector>>,
-    },
+    /// A model in its own frame, in any cloud encoding (normals used when it carries them).
+    Cloud(CloudInput),
 }
 
 /// Where the support plane comes from (table removal and the upright prior).
@@ -256,9 +254,22 @@ pub fn run_register(
     // The scene is checked first: a bad request should not wait for a model build.
     let model = match &request.model {
         ModelSource::Id(id) => library.get(id)?,
-        ModelSource::Cloud { points, normals } => timings.measure("model_build", || {
-            RegistrationModel::inline(points.clone(), normals.clone()).map(Arc::new)
-        })?,
+        ModelSource::Cloud(input) => {
+            let raw = timings.measure("model_decode", || input.decode(limits))?;
+            // The scene's errors name "the cloud"; these name the model.
+            let model = PointCloud::sanitize(raw).map_err(|e| match e {
+                Error::EmptyCloud => Error::invalid("model_cloud", "has no points"),
+                Error::NoFinitePoints { dropped } => Error::invalid(
+                    "model_cloud",
+                    format!("has no finite points ({dropped} NaN/Inf points)"),
+                ),
+                other => other,
+            })?;
+            let (points, normals) = model.cloud.into_parts();
+            timings.measure("model_build", || {
+                RegistrationModel::inline(points, normals).map(Arc::new)
+            })?
+        }
     };
     let mut rng = SplitMix64::new(request.seed);
     let prep = ScenePrepConfig {
@@ -337,11 +348,44 @@ mod tests {
         let model = testing::lever_cloud(2000, 1);
         let (points, normals) = model.into_parts();
         let mut r = RegisterRequest::new(
-            CloudInput::Points(scene.points().to_vec()),
-            ModelSource::Cloud { points, normals },
+            CloudInput::points(scene.points().to_vec()),
+            ModelSource::Cloud(CloudInput::Points { points, normals }),
         );
         r.table = TableChoice::None;
         r
+    }
+
+    #[test]
+    fn a_model_in_any_encoding_registers_alike_and_its_holes_are_dropped() {
+        let mut rng = SplitMix64::new(4);
+        let truth = testing::random_pose(&mut rng);
+        let scene = testing::view(&testing::lever_cloud(6000, 9), &truth, 0.001, &mut rng);
+        let library = ModelLibrary::functional();
+        let limits = DecodeLimits::default();
+        let by_points = lever_request(&scene);
+        let ModelSource::Cloud(CloudInput::Points { points, .. }) = &by_points.model else {
+            unreachable!("lever_request sends points");
+        };
+        let mut with_holes = points.clone();
+        with_holes.push(Point::new(Real::NAN, 0.0, 0.0));
+        let f32_points: Vec<Point> = points.iter().map(|p| p.map(|v| v as f32 as Real)).collect();
+        let mut by_blob = by_points.clone();
+        by_blob.model = ModelSource::Cloud(CloudInput::F32Blob(
+            crate::cloud::io::f32_blob::encode(&with_holes),
+        ));
+        let mut by_rounded = by_points.clone();
+        by_rounded.model = ModelSource::Cloud(CloudInput::points(f32_points));
+        let blob = run_register(&library, &by_blob, &limits).unwrap();
+        let rounded = run_register(&library, &by_rounded, &limits).unwrap();
+        assert_eq!(blob.pose, rounded.pose);
+        let (rot, trans) = testing::pose_error(&blob.pose, &truth);
+        assert!(rot.to_degrees() < 2.0 && trans < 0.005, "{rot} {trans}");
+
+        let mut only_holes = by_points;
+        only_holes.model =
+            ModelSource::Cloud(CloudInput::points(vec![Point::new(Real::NAN, 0.0, 0.0)]));
+        let e = run_register(&library, &only_holes, &limits).unwrap_err();
+        assert!(e.to_string().contains("model_cloud"), "{e}");
     }
 
     #[test]

@@ -214,7 +214,7 @@ pub fn run_arm(
     arm: Arm,
     config: &BenchConfig,
 ) -> Result<ArmRun> {
-    let mut request = PlanRequest::new(CloudInput::Points(scene.cloud.clone()));
+    let mut request = PlanRequest::new(CloudInput::points(scene.cloud.clone()));
     request.task = TaskKind::from(scene.kind);
     request.planner = config.planner;
     request.max_grasps = config.max_grasps;

@@ -70,14 +70,14 @@ impl DepthFrame {
             .iter()
             .flat_map(|z| (*z as f32).to_le_bytes())
             .collect();
-        DepthImage {
-            encoding: DepthEncoding::F32,
+        DepthImage::pinhole(
+            DepthEncoding::F32,
             data,
-            width: self.width,
-            height: self.height,
-            intrinsics: self.intrinsics,
-            depth_scale: 1.0,
-        }
+            self.width,
+            self.height,
+            self.intrinsics,
+            1.0,
+        )
     }
 }
 

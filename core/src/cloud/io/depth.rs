@@ -4,12 +4,17 @@
 //! Open3D convention, in which cx, cy are given). A depth z in meters maps to the camera optical
 //! frame (+z forward, +x right, +y down; DESIGN.md §1) by the pinhole model
 //! x = (u - cx) z / fx, y = (v - cy) z / fy.
+//! With lens distortion (`sensor_msgs/CameraInfo`'s D), (x, y) are the undistorted normalized
+//! coordinates of the pixel instead ([`Distortion`]). Depth is along the optical axis, as REP 118
+//! defines it for ROS depth images.
 //! Pixels without a valid depth (0, negative, NaN, Inf) become NaN points, so that the later
 //! sanitize step drops and counts them and an organized image keeps its row-major layout.
 
 use std::io::Cursor;
 
 use crate::cloud::RawCloud;
+use crate::cloud::io::distortion::Distortion;
+use crate::cloud::io::scalar::{Endian, Scalar};
 use crate::cloud::io::{DecodeLimits, check_point_count};
 use crate::error::{Error, Result};
 use crate::math::{Point, Real};
@@ -37,8 +42,30 @@ impl Intrinsics {
 pub enum DepthEncoding {
     /// A 16-bit grayscale PNG; depth in meters = value × `depth_scale` (0.001 for millimeters).
     Png16,
-    /// Raw little-endian f32 depth in meters × `depth_scale` (1.0 for meters), row-major.
+    /// Raw 16-bit unsigned depth, the `16UC1` of `sensor_msgs/Image`, row-major.
+    Mono16,
+    /// Raw f32 depth, the `32FC1` of `sensor_msgs/Image`, row-major.
     F32,
+}
+
+impl DepthEncoding {
+    /// Meters per stored unit when the request does not say: millimeters for 16-bit depth and
+    /// meters for float depth, as REP 118 defines ROS depth images.
+    pub fn default_depth_scale(self) -> Real {
+        match self {
+            DepthEncoding::Png16 | DepthEncoding::Mono16 => 0.001,
+            DepthEncoding::F32 => 1.0,
+        }
+    }
+
+    /// The stored sample of a raw encoding; `None` for a PNG.
+    fn raw_sample(self) -> Option<Scalar> {
+        match self {
+            DepthEncoding::Png16 => None,
+            DepthEncoding::Mono16 => Some(Scalar::U16),
+            DepthEncoding::F32 => Some(Scalar::F32),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -48,8 +75,38 @@ pub struct DepthImage {
     pub width: u32,
     pub height: u32,
     pub intrinsics: Intrinsics,
+    pub distortion: Distortion,
     /// Meters per stored unit.
     pub depth_scale: Real,
+    /// Byte order of a raw encoding's samples (a PNG's are big-endian by its own definition).
+    pub big_endian: bool,
+    /// Bytes per row of a raw encoding (the `step` of `sensor_msgs/Image`); 0 for rows without
+    /// padding.
+    pub row_step: u32,
+}
+
+impl DepthImage {
+    /// An image without lens distortion, packed rows and little-endian raw samples.
+    pub fn pinhole(
+        encoding: DepthEncoding,
+        data: Vec<u8>,
+        width: u32,
+        height: u32,
+        intrinsics: Intrinsics,
+        depth_scale: Real,
+    ) -> Self {
+        Self {
+            encoding,
+            data,
+            width,
+            height,
+            intrinsics,
+            distortion: Distortion::None,
+            depth_scale,
+            big_endian: false,
+            row_step: 0,
+        }
+    }
 }
 
 /// Back-projects a depth image into a row-major cloud (one point per pixel, NaN where invalid).
@@ -60,16 +117,26 @@ pub fn decode(image: &DepthImage, limits: &DecodeLimits) -> Result<RawCloud> {
         width,
         height,
         intrinsics,
+        distortion,
         depth_scale,
+        big_endian,
+        row_step,
     } = image;
     check_intrinsics(intrinsics)?;
     check_depth_scale(*depth_scale)?;
     let pixels = pixel_count(*width, *height);
     check_pixel_count("depth image", pixels, limits)?;
     check_point_count("depth image", pixels, limits)?;
-    let stored: Vec<f64> = match encoding {
-        DepthEncoding::Png16 => decode_png16(data, *width, *height, limits)?,
-        DepthEncoding::F32 => decode_f32(data, *width, *height)?,
+    let stored: Vec<f64> = match encoding.raw_sample() {
+        None => decode_png16(data, *width, *height, limits)?,
+        Some(sample) => {
+            let endian = if *big_endian {
+                Endian::Big
+            } else {
+                Endian::Little
+            };
+            decode_raw(data, *width, *height, *row_step, sample, endian)?
+        }
     };
     let Intrinsics { fx, fy, cx, cy } = *intrinsics;
     let w = *width as usize;
@@ -82,7 +149,13 @@ pub fn decode(image: &DepthImage, limits: &DecodeLimits) -> Result<RawCloud> {
                 return Point::new(Real::NAN, Real::NAN, Real::NAN);
             }
             let (u, v) = ((i % w) as Real, (i / w) as Real);
-            Point::new((u - cx) * z / fx, (v - cy) * z / fy, z)
+            if *distortion == Distortion::None {
+                return Point::new((u - cx) * z / fx, (v - cy) * z / fy, z);
+            }
+            match distortion.undistort((u - cx) / fx, (v - cy) / fy) {
+                Some((x, y)) => Point::new(x * z, y * z, z),
+                None => Point::new(Real::NAN, Real::NAN, Real::NAN),
+            }
         })
         .collect();
     Ok(RawCloud {
@@ -172,20 +245,51 @@ fn decode_png16(data: &[u8], width: u32, height: u32, limits: &DecodeLimits) -> 
         .collect())
 }
 
-fn decode_f32(data: &[u8], width: u32, height: u32) -> Result<Vec<f64>> {
-    let expected = pixel_count(width, height).saturating_mul(4);
-    if data.len() != expected {
+/// Samples of a raw image, row-major, after checking `data` holds exactly `height` rows of
+/// `row_step` bytes (0: `width` samples, no padding), as `sensor_msgs/Image` lays them out.
+fn decode_raw(
+    data: &[u8],
+    width: u32,
+    height: u32,
+    row_step: u32,
+    sample: Scalar,
+    endian: Endian,
+) -> Result<Vec<f64>> {
+    let what = match sample {
+        Scalar::U16 => "depth 16UC1",
+        _ => "depth 32FC1",
+    };
+    let size = sample.size();
+    let packed = u64::from(width) * size as u64;
+    let step = if row_step == 0 {
+        packed
+    } else {
+        u64::from(row_step)
+    };
+    if step < packed {
         return Err(Error::parse(
-            "depth f32",
+            what,
+            format!("step {step} is less than width {width} × {size} bytes"),
+        ));
+    }
+    let expected = step * u64::from(height);
+    if data.len() as u64 != expected {
+        return Err(Error::parse(
+            what,
             format!(
-                "{} bytes for a {width}×{height} image; expected {expected} (4 per pixel)",
+                "{} bytes for a {width}×{height} image; expected {expected} ({height} rows of {step} bytes)",
                 data.len()
             ),
         ));
     }
+    if expected == 0 {
+        return Ok(Vec::new());
+    }
+    // Every row holds `width` whole samples (checked above), so the reads cannot fail.
     Ok(data
-        .chunks_exact(4)
-        .map(|b| f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+        .chunks_exact(step as usize)
+        .flat_map(|row| row[..packed as usize].chunks_exact(size))
+        .map(|b| sample.read(b, endian).unwrap_or(f64::NAN))
         .collect())
 }
 

@@ -7,25 +7,25 @@ fn limits() -> DecodeLimits {
 }
 
 fn f32_image(depth: &[f32], width: u32, height: u32, intrinsics: Intrinsics) -> DepthImage {
-    DepthImage {
-        encoding: DepthEncoding::F32,
-        data: depth.iter().flat_map(|d| d.to_le_bytes()).collect(),
+    DepthImage::pinhole(
+        DepthEncoding::F32,
+        depth.iter().flat_map(|d| d.to_le_bytes()).collect(),
         width,
         height,
         intrinsics,
-        depth_scale: 1.0,
-    }
+        1.0,
+    )
 }
 
 fn png_image(data: Vec<u8>, width: u32, height: u32) -> DepthImage {
-    DepthImage {
-        encoding: DepthEncoding::Png16,
+    DepthImage::pinhole(
+        DepthEncoding::Png16,
         data,
         width,
         height,
-        intrinsics: Intrinsics::SIMULATED_SENSOR,
-        depth_scale: 0.001,
-    }
+        Intrinsics::SIMULATED_SENSOR,
+        0.001,
+    )
 }
 
 /// A PNG of another sample format, for the refusal tests.
@@ -189,6 +189,129 @@ fn pixel_limits_apply_to_request_and_png_header() {
     ));
 }
 
+/// 16-bit samples as `sensor_msgs/Image` carries them: `row_pad` bytes after each row.
+fn mono16_image(
+    values: &[u16],
+    width: u32,
+    height: u32,
+    big_endian: bool,
+    row_pad: u32,
+) -> DepthImage {
+    let step = width * 2 + row_pad;
+    let mut data = Vec::new();
+    for row in values.chunks(width as usize) {
+        for v in row {
+            data.extend(if big_endian {
+                v.to_be_bytes()
+            } else {
+                v.to_le_bytes()
+            });
+        }
+        data.extend(std::iter::repeat_n(0xEE, row_pad as usize));
+    }
+    DepthImage {
+        big_endian,
+        row_step: if row_pad == 0 { 0 } else { step },
+        ..DepthImage::pinhole(
+            DepthEncoding::Mono16,
+            data,
+            width,
+            height,
+            Intrinsics::SIMULATED_SENSOR,
+            0.001,
+        )
+    }
+}
+
+#[test]
+fn raw_16uc1_in_either_byte_order_and_padded_rows_reads_as_the_png() {
+    let (w, h) = (5u32, 4u32);
+    let depth_m: Vec<f32> = (0..w * h)
+        .map(|i| if i == 6 { 0.0 } else { 0.4 + 0.011 * i as f32 })
+        .collect();
+    let millimeters: Vec<u16> = depth_m
+        .iter()
+        .map(|d| (f64::from(*d) * 1000.0).round() as u16)
+        .collect();
+    let png = decode(
+        &png_image(encode_png16(&depth_m, w, h, 0.001).unwrap(), w, h),
+        &limits(),
+    )
+    .unwrap();
+    for (big_endian, pad) in [(false, 0), (true, 0), (false, 6), (true, 3)] {
+        let raw = decode(
+            &mono16_image(&millimeters, w, h, big_endian, pad),
+            &limits(),
+        )
+        .unwrap();
+        assert_eq!(raw.points.len(), png.points.len());
+        for (a, b) in raw.points.iter().zip(&png.points) {
+            assert!(a == b || (a.z.is_nan() && b.z.is_nan()), "{a:?} vs {b:?}");
+        }
+    }
+    let mut short = mono16_image(&millimeters, w, h, false, 4);
+    short.row_step = 9;
+    let err = decode(&short, &limits()).unwrap_err().to_string();
+    assert!(
+        err.contains("step 9 is less than width 5 × 2 bytes"),
+        "{err}"
+    );
+    let mut truncated = mono16_image(&millimeters, w, h, false, 0);
+    truncated.data.pop();
+    let err = decode(&truncated, &limits()).unwrap_err().to_string();
+    assert!(
+        err.contains("39 bytes for a 5×4 image; expected 40"),
+        "{err}"
+    );
+}
+
+#[test]
+fn big_endian_32fc1_reads_as_little_endian() {
+    let depth: Vec<f32> = (0..6).map(|i| 0.5 + 0.1 * i as f32).collect();
+    let k = Intrinsics::SIMULATED_SENSOR;
+    let little = decode(&f32_image(&depth, 3, 2, k), &limits()).unwrap();
+    let big = DepthImage {
+        data: depth.iter().flat_map(|d| d.to_be_bytes()).collect(),
+        big_endian: true,
+        ..f32_image(&depth, 3, 2, k)
+    };
+    assert_eq!(decode(&big, &limits()).unwrap().points, little.points);
+}
+
+#[test]
+fn distorted_pixels_reproject_onto_themselves() {
+    let k = Intrinsics::SIMULATED_SENSOR;
+    let distortion = Distortion::PlumbBob([0.12, -0.3, 0.002, -0.001, 0.1]);
+    let (w, h) = (64u32, 48u32);
+    let depth = vec![0.8f32; (w * h) as usize];
+    let image = DepthImage {
+        distortion,
+        intrinsics: Intrinsics {
+            fx: 61.5,
+            fy: 61.5,
+            cx: 32.0,
+            cy: 24.0,
+        },
+        ..f32_image(&depth, w, h, k)
+    };
+    let raw = decode(&image, &limits()).unwrap();
+    let Intrinsics { fx, fy, cx, cy } = image.intrinsics;
+    let mut moved = 0.0f64;
+    for (i, p) in raw.points.iter().enumerate() {
+        assert!((p.z - 0.8).abs() < 1e-6);
+        let (xd, yd) = distortion.distort(p.x / p.z, p.y / p.z);
+        let (u, v) = ((i % w as usize) as f64, (i / w as usize) as f64);
+        assert!(
+            (xd * fx + cx - u).abs() < 1e-4 && (yd * fy + cy - v).abs() < 1e-4,
+            "pixel {i}"
+        );
+        moved = moved.max(((p.x / p.z) * fx + cx - u).abs());
+    }
+    // The lens bends the corner rays of this 64 × 48 image by about half a pixel (0.45 measured):
+    // the model did something.
+    assert!(moved > 0.3, "{moved}");
+}
+
 #[test]
 fn validates_f32_length_intrinsics_and_scale() {
     let k = Intrinsics::SIMULATED_SENSOR;
@@ -233,7 +356,7 @@ proptest! {
         width in 0u32..12,
         height in 0u32..12,
     ) {
-        for encoding in [DepthEncoding::Png16, DepthEncoding::F32] {
+        for encoding in [DepthEncoding::Png16, DepthEncoding::Mono16, DepthEncoding::F32] {
             let image = DepthImage { encoding, data: data.clone(), ..png_image(Vec::new(), width, height) };
             if let Ok(raw) = decode(&image, &limits()) {
                 prop_assert_eq!(raw.points.len(), (width * height) as usize);

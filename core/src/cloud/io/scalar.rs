@@ -1,5 +1,5 @@
-//! The fixed-size numeric types that PLY and PCD fields are made of, read from binary (either
-//! byte order) or from an ascii token.
+//! The fixed-size numeric types that PLY, PCD and ROS PointCloud2 fields are made of, read from
+//! binary (either byte order) or from an ascii token.
 
 /// A numeric field type: PLY's eight, plus PCD's 64-bit integers (`TYPE I|U` with `SIZE 8`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,6 +30,21 @@ impl Scalar {
             Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
             Scalar::I64 | Scalar::U64 | Scalar::F64 => 8,
         }
+    }
+
+    /// The type of a `sensor_msgs/PointField` datatype code (INT8 = 1 … FLOAT64 = 8).
+    pub(crate) fn from_ros_datatype(code: u8) -> Option<Scalar> {
+        Some(match code {
+            1 => Scalar::I8,
+            2 => Scalar::U8,
+            3 => Scalar::I16,
+            4 => Scalar::U16,
+            5 => Scalar::I32,
+            6 => Scalar::U32,
+            7 => Scalar::F32,
+            8 => Scalar::F64,
+            _ => return None,
+        })
     }
 
     pub(crate) fn is_integer(self) -> bool {
