@@ -550,6 +550,13 @@ components:
         code:
           type: string
           description: Machine-readable (`empty_cloud`, `unknown_name`, `payload_too_large`, ...).
+        field:
+          type:
+          - string
+          - 'null'
+          description: |-
+            The request field at fault, as a dotted path (`cloud.depth.fx`, `obstacles[2].size`),
+            for invalid arguments that name one (gRPC: the `google.rpc.BadRequest` field violation).
         message:
           type: string
           description: What is wrong, with the numbers.

@@ -113,6 +113,15 @@ impl Error {
         }
     }
 
+    /// The request field an invalid argument is about, as a dotted path
+    /// (`cloud.depth.camera_info.k`, `obstacles[2].size`).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Error::InvalidArgument { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+
     pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::InvalidArgument {
             field: field.into(),

@@ -1,5 +1,7 @@
 //! The one error type both transports return, and its two mappings: to an HTTP status with the
-//! JSON body `{"error": {"code", "message"}}`, and to a gRPC status with the same message.
+//! JSON body `{"error": {"code", "message", "field"}}`, and to a gRPC status with the same message
+//! and the `google.rpc` details of AIP-193: `ErrorInfo` (the code as its reason), `BadRequest`
+//! (the field at fault) and `RetryInfo` (when to retry).
 
 use std::time::Duration;
 
@@ -35,7 +37,12 @@ pub struct ServiceError {
     message: String,
     /// When a refused call may be retried: `Retry-After` (REST), `google.rpc.RetryInfo` (gRPC).
     retry_after: Option<Duration>,
+    /// The request field at fault, as a dotted path.
+    field: Option<String>,
 }
+
+/// `google.rpc.ErrorInfo.domain`: the service that produced the error (AIP-193).
+pub const ERROR_DOMAIN: &str = "graspd";
 
 /// Longest error message sent or logged, in bytes. Messages quote the caller's input (an unknown
 /// name, a bad value); a caller that sends a megabyte-long name must not get it echoed back into
@@ -49,7 +56,17 @@ impl ServiceError {
             code,
             message: bounded(message.into()),
             retry_after: None,
+            field: None,
         }
+    }
+
+    pub fn with_field(mut self, field: impl Into<String>) -> Self {
+        self.field = Some(bounded(field.into()));
+        self
+    }
+
+    pub fn field(&self) -> Option<&str> {
+        self.field.as_deref()
     }
 
     pub fn with_retry_after(mut self, after: Duration) -> Self {
@@ -130,7 +147,12 @@ impl From<grasp_core::Error> for ServiceError {
             Core::DeadlineExceeded => ErrorKind::Timeout,
             Core::Internal => ErrorKind::Internal,
         };
-        Self::new(kind, e.code(), e.to_string())
+        let field = e.field().map(str::to_owned);
+        let error = Self::new(kind, e.code(), e.to_string());
+        match field {
+            Some(f) => error.with_field(f),
+            None => error,
+        }
     }
 }
 
@@ -141,6 +163,7 @@ impl IntoResponse for ServiceError {
             error: ErrorDetail {
                 code: self.code.to_owned(),
                 message: self.message,
+                field: self.field,
             },
         };
         let mut response = (status, Json(body)).into_response();
@@ -167,14 +190,20 @@ pub const GRPC_ERROR_CODE_KEY: &str = "grasp-error-code";
 
 impl From<ServiceError> for tonic::Status {
     fn from(e: ServiceError) -> Self {
-        let mut status = match e.retry_after {
-            Some(after) => tonic::Status::with_error_details(
-                e.grpc_code(),
-                e.message,
-                ErrorDetails::with_retry_info(Some(after)),
-            ),
-            None => tonic::Status::new(e.grpc_code(), e.message),
-        };
+        let mut details = ErrorDetails::new();
+        // AIP-193: the reason is UPPER_SNAKE_CASE; it is the REST body's code, upper-cased.
+        details.set_error_info(
+            e.code.to_uppercase(),
+            ERROR_DOMAIN,
+            std::collections::HashMap::new(),
+        );
+        if let Some(field) = &e.field {
+            details.add_bad_request_violation(field.clone(), e.message.clone());
+        }
+        if let Some(after) = e.retry_after {
+            details.set_retry_info(Some(after));
+        }
+        let mut status = tonic::Status::with_error_details(e.grpc_code(), e.message, details);
         status.metadata_mut().insert(
             GRPC_ERROR_CODE_KEY,
             tonic::metadata::MetadataValue::from_static(e.code),
@@ -206,6 +235,30 @@ mod tests {
             status.metadata().get(GRPC_ERROR_CODE_KEY).unwrap(),
             "too_many_points"
         );
+        let info = status.get_details_error_info().expect("ErrorInfo detail");
+        assert_eq!(
+            (info.reason.as_str(), info.domain.as_str()),
+            ("TOO_MANY_POINTS", "graspd")
+        );
+        assert!(status.get_details_bad_request().is_none());
+    }
+
+    #[test]
+    fn an_invalid_field_is_named_in_the_body_and_as_a_field_violation() {
+        let e = ServiceError::from(grasp_core::Error::invalid(
+            "cloud.depth.camera_info.k",
+            "is not [fx 0 cx; 0 fy cy; 0 0 1]",
+        ));
+        assert_eq!(e.field(), Some("cloud.depth.camera_info.k"));
+        let status = tonic::Status::from(e.clone());
+        let bad = status.get_details_bad_request().expect("BadRequest detail");
+        assert_eq!(bad.field_violations.len(), 1);
+        assert_eq!(bad.field_violations[0].field, "cloud.depth.camera_info.k");
+        assert!(bad.field_violations[0].description.contains("fx 0 cx"));
+        let info = status.get_details_error_info().expect("ErrorInfo detail");
+        assert_eq!(info.reason, "INVALID_ARGUMENT");
+        let response = e.into_response();
+        assert_eq!(response.status(), StatusCode::BAD_REQUEST);
     }
 
     #[test]

@@ -30,6 +30,39 @@ fn assert_words(message: &str, words: &[&str]) {
 }
 
 #[tokio::test]
+async fn the_field_at_fault_is_named_in_the_body_and_in_the_status_details() {
+    use tonic_types::StatusExt;
+    let s = server();
+    let body = json!({"cloud": {"points": [[0.0, 0.0, 0.5]], "normals": []}});
+    let (status, body) = rest_plan(&s, body.to_string()).await;
+    let (code, message) = rest_error(status, &body, 400);
+    assert_eq!(code, "invalid_argument");
+    assert_words(&message, &["one normal per point"]);
+    assert_eq!(body["error"]["field"], "cloud.normals", "{body}");
+    let status = grpc_plan(
+        &s,
+        scene::grpc_cloud(Data::Points(pb::Points {
+            xyz: vec![0.0, 0.0, 0.5],
+            normals: vec![0.0, 1.0],
+        })),
+    )
+    .await
+    .expect_err("refused");
+    assert_eq!(status.code(), Code::InvalidArgument);
+    let bad = status.get_details_bad_request().expect("BadRequest detail");
+    assert_eq!(bad.field_violations[0].field, "cloud.points.normals");
+    let info = status.get_details_error_info().expect("ErrorInfo detail");
+    assert_eq!(
+        (info.reason.as_str(), info.domain.as_str()),
+        ("INVALID_ARGUMENT", "graspd")
+    );
+    // An error about no one field names none.
+    let (status, body) = rest_plan(&s, json!({"cloud": {"points": []}}).to_string()).await;
+    rest_error(status, &body, 400);
+    assert!(body["error"].get("field").is_none(), "{body}");
+}
+
+#[tokio::test]
 async fn empty_cloud() {
     let s = server();
     let (status, body) = rest_plan(&s, json!({"cloud": {"points": []}}).to_string()).await;

@@ -178,6 +178,10 @@ pub struct ErrorDetail {
     pub code: String,
     /// What is wrong, with the numbers.
     pub message: String,
+    /// The request field at fault, as a dotted path (`cloud.depth.fx`, `obstacles[2].size`),
+    /// for invalid arguments that name one (gRPC: the `google.rpc.BadRequest` field violation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
 }
 
 /// `/healthz` and `/readyz` when all is well.
