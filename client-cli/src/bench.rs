@@ -35,7 +35,12 @@ pub async fn run(args: &BenchArgs) -> Result<String> {
     writeln!(
         out,
         "{transport} on {}: {} requests after {} warm-up, {grasps} grasps per response",
-        args.plan.cloud.display(),
+        [&args.plan.request, &args.plan.cloud]
+            .into_iter()
+            .flatten()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" with cloud "),
         args.requests,
         args.warmup
     )?;

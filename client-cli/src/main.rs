@@ -117,9 +117,15 @@ pub struct BenchArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct PlanArgs {
-    /// The cloud file.
-    #[arg(long)]
-    pub cloud: PathBuf,
+    /// The cloud file (.ply, .pcd, or .json points); with --request, it replaces the request's
+    /// cloud.
+    #[arg(long, required_unless_present = "request")]
+    pub cloud: Option<PathBuf>,
+    /// A whole `/plan` request body (REST JSON: table, workspace, obstacles, robot, gripper,
+    /// depth input, trajectory, ...), sent as is over REST and as the same `PlanRequest` over
+    /// gRPC; its `cloud` may be left out when --cloud is given.
+    #[arg(long, conflicts_with_all = ["task", "planner", "max_grasps", "num_points", "seed"])]
+    pub request: Option<PathBuf>,
     /// pick, door_handle, kettle_handle, drawer_pull or custom.
     #[arg(long)]
     pub task: Option<String>,

@@ -11,6 +11,7 @@ use grasp_api::rest as dto;
 
 use crate::PlanArgs;
 use crate::access::Access;
+use crate::load::target;
 
 /// The cloud file, as the request will carry it.
 pub enum CloudFile {
@@ -53,8 +54,19 @@ pub fn read_cloud(path: &Path) -> Result<CloudFile> {
 }
 
 pub async fn plan(args: &PlanArgs) -> Result<dto::PlanResponse> {
-    let cloud = read_cloud(&args.cloud)?;
     let url = args.server.url();
+    if args.request.is_some() {
+        let body = target::plan_request(args.request.as_deref(), args.cloud.as_deref())?;
+        return if args.server.grpc {
+            send_grpc(url, &args.server.access, target::grpc_request(&body)?).await
+        } else {
+            rest_post(&args.server.access, url, "/plan", &body).await
+        };
+    }
+    let Some(path) = &args.cloud else {
+        bail!("give --cloud or --request");
+    };
+    let cloud = read_cloud(path)?;
     if args.server.grpc {
         plan_grpc(url, args, cloud).await
     } else {
@@ -131,8 +143,12 @@ pub async fn rest_post<Req: serde::Serialize, Resp: serde::de::DeserializeOwned>
     if !status.is_success() {
         return Err(match serde_json::from_slice::<dto::ErrorBody>(&body) {
             Ok(dto::ErrorBody { error }) => anyhow!(
-                "graspd refused the request ({status}, {}): {}",
+                "graspd refused the request ({status}, {}{}): {}",
                 error.code,
+                error
+                    .field
+                    .map(|f| format!(", field {f}"))
+                    .unwrap_or_default(),
                 error.message
             ),
             Err(_) => anyhow!(
@@ -168,7 +184,15 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         seed: args.seed.unwrap_or(0),
         ..Default::default()
     };
-    let access = &args.server.access;
+    send_grpc(url, &args.server.access, request).await
+}
+
+/// Sends one `Plan` call; the answer in the REST shape.
+async fn send_grpc(
+    url: &str,
+    access: &Access,
+    request: pb::PlanRequest,
+) -> Result<dto::PlanResponse> {
     let response = access
         .grpc_client(url)
         .await?

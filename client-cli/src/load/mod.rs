@@ -4,7 +4,7 @@
 //! each status and the latency percentiles of the successful requests.
 
 mod report;
-mod target;
+pub mod target;
 
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
