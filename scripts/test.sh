@@ -4,4 +4,6 @@
 # GRASPD_GRPC_URL point them at a running server.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The end-to-end tests run the grasp-cli binary, which `cargo test` builds only as a test harness.
+cargo build --workspace --bins --locked
 cargo test --workspace --locked "$@"

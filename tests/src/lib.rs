@@ -123,7 +123,7 @@ pub fn grasp_cli() -> std::path::PathBuf {
     let cli = dir.join("grasp-cli");
     assert!(
         cli.exists(),
-        "{} is missing: build the workspace first (cargo test --workspace builds it)",
+        "{} is missing: build the workspace's binaries first (scripts/test.sh does)",
         cli.display()
     );
     cli
