@@ -824,7 +824,13 @@ components:
       properties:
         kind:
           type: string
-          description: '`box`, `cylinder`, `sphere`, `capsule` or `mesh`.'
+          description: The object's shape.
+          enum:
+          - box
+          - cylinder
+          - sphere
+          - capsule
+          - mesh
         label:
           type: integer
           format: int32
@@ -1190,12 +1196,12 @@ components:
           items:
             $ref: '#/components/schemas/Obstacle'
         planner:
-          type:
-          - string
-          - 'null'
-          description: |-
-            `auto` (default: the network for `pick`, the geometric planner for a functional task),
-            `network` or `geometric`.
+          type: string
+          description: 'How candidates are made; default `auto`: the network for `pick`, the geometric planner for a functional task.'
+          enum:
+          - auto
+          - network
+          - geometric
         prefer_low_energy:
           type:
           - boolean
@@ -1292,13 +1298,84 @@ components:
             description: The registration's fitness and RMSE when it ran (trusted or not).
         rejected:
           type: object
-          description: Rejected candidates by reason (every reason, zeros included).
-          additionalProperties:
-            type: integer
-            format: int64
-            minimum: 0
-          propertyNames:
-            type: string
+          description: 'Rejected candidates by reason: every reason, zeros included.'
+          required:
+          - collision_cloud
+          - collision_table
+          - collision_obstacle
+          - collision_hidden
+          - collision_model
+          - no_contact
+          - too_wide
+          - contact_normal
+          - not_antipodal
+          - task_direction
+          - task_torque
+          - task_part
+          - duplicate
+          - unreachable
+          - below_top_k
+          properties:
+            below_top_k:
+              type: integer
+              format: int64
+              minimum: 0
+            collision_cloud:
+              type: integer
+              format: int64
+              minimum: 0
+            collision_hidden:
+              type: integer
+              format: int64
+              minimum: 0
+            collision_model:
+              type: integer
+              format: int64
+              minimum: 0
+            collision_obstacle:
+              type: integer
+              format: int64
+              minimum: 0
+            collision_table:
+              type: integer
+              format: int64
+              minimum: 0
+            contact_normal:
+              type: integer
+              format: int64
+              minimum: 0
+            duplicate:
+              type: integer
+              format: int64
+              minimum: 0
+            no_contact:
+              type: integer
+              format: int64
+              minimum: 0
+            not_antipodal:
+              type: integer
+              format: int64
+              minimum: 0
+            task_direction:
+              type: integer
+              format: int64
+              minimum: 0
+            task_part:
+              type: integer
+              format: int64
+              minimum: 0
+            task_torque:
+              type: integer
+              format: int64
+              minimum: 0
+            too_wide:
+              type: integer
+              format: int64
+              minimum: 0
+            unreachable:
+              type: integer
+              format: int64
+              minimum: 0
         rejected_grasps:
           type: array
           items:
@@ -1353,6 +1430,9 @@ components:
         source:
           type: string
           description: '`registration` (the registered model''s frame) or `request` (the request''s `frame`).'
+          enum:
+          - request
+          - registration
     Plane:
       type: object
       description: The plane n·p + d = 0, n pointing to the side the objects stand on.
@@ -1582,7 +1662,23 @@ components:
           minItems: 16
         reason:
           type: string
-          description: One of the keys of `rejected`.
+          description: Why the candidate was dropped (one of the keys of `rejected`).
+          enum:
+          - collision_cloud
+          - collision_table
+          - collision_obstacle
+          - collision_hidden
+          - collision_model
+          - no_contact
+          - too_wide
+          - contact_normal
+          - not_antipodal
+          - task_direction
+          - task_torque
+          - task_part
+          - duplicate
+          - unreachable
+          - below_top_k
         score:
           type: number
           format: double
@@ -1745,12 +1841,12 @@ components:
           format: double
           description: F of τ = F·R (N, > 0); default 22.2 (kettle_handle 15).
         force_axis:
-          type:
-          - string
-          - 'null'
-          description: |-
-            The gripper axis carrying the force: `closing`, `pads` or `retract`; default the kind's
-            (door_handle closing, kettle_handle pads, drawer_pull retract); custom needs one.
+          type: string
+          description: The gripper axis carrying the force; default the kind's (door_handle closing, kettle_handle pads, drawer_pull retract); custom needs one.
+          enum:
+          - closing
+          - pads
+          - retract
         frame:
           oneOf:
           - type: 'null'
@@ -1758,9 +1854,16 @@ components:
             description: An explicit task frame in the cloud's frame; registration is skipped when given.
         kind:
           type: string
-          description: |-
-            `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`; `door`, `kettle` and
-            `drawer` name the functional kinds too.
+          description: What the grasps are for; `door`, `kettle` and `drawer` name the functional kinds too.
+          enum:
+          - pick
+          - door_handle
+          - kettle_handle
+          - drawer_pull
+          - custom
+          - door
+          - drawer
+          - kettle
         model_id:
           type:
           - string
@@ -1903,7 +2006,11 @@ components:
           minimum: 0
         kind:
           type: string
-          description: '`to_pre_grasp`, `approach` or `close`.'
+          description: The part of the trajectory.
+          enum:
+          - to_pre_grasp
+          - approach
+          - close
         last_sample:
           type: integer
           format: int32
@@ -1957,7 +2064,13 @@ components:
           description: Smallest μ of {0.2, 0.4, …, 1.2} at which force closure holds.
         reason:
           type: string
-          description: '`ok`, `collision`, `no_contact`, `different_objects` or `no_force_closure`.'
+          description: Why the grasp failed, or `ok`.
+          enum:
+          - ok
+          - collision
+          - no_contact
+          - different_objects
+          - no_force_closure
         success:
           type: boolean
       additionalProperties: false

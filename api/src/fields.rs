@@ -12,8 +12,6 @@ use grasp_core::robot::DEFAULT_RETURNED_RATE_HZ;
 use grasp_core::scene::{Obstacle, TABLE_LABEL};
 use grasp_core::{Error, Result};
 
-use crate::pb;
-
 same_fields! {
     {
         max_width,
@@ -24,15 +22,14 @@ same_fields! {
         palm_thickness,
         mass,
     }
-    crate::rest::Gripper => pb::GripperOverrides,
-    pb::GripperOverrides => GripperOverrides,
+    crate::rest::Gripper => GripperOverrides,
 }
 
 /// The request's gripper: the default geometry with the fields the request sets replaced
-/// (ranges are [`GripperGeometry::validate`]'s). REST's `gripper` reaches it as its gRPC form.
-pub fn override_gripper(gripper: &mut GripperGeometry, overrides: Option<pb::GripperOverrides>) {
+/// (ranges are [`GripperGeometry::validate`]'s).
+pub fn override_gripper(gripper: &mut GripperGeometry, overrides: Option<GripperOverrides>) {
     if let Some(o) = overrides {
-        GripperOverrides::from(o).apply(gripper);
+        o.apply(gripper);
     }
 }
 
@@ -118,11 +115,9 @@ pub fn depth_lens(
     }
 }
 
-/// Obstacle `index`: its center pose (16 numbers) and full edge lengths (3 numbers, m).
-pub fn obstacle(index: usize, pose_values: &[Real], size: &[Real]) -> Result<OrientedBox> {
-    let pose = pose(&format!("obstacles[{index}].pose"), pose_values)?;
-    let size = point(&format!("obstacles[{index}].size"), size)?;
-    OrientedBox::new(pose, size.coords / 2.0).map_err(|e| match e {
+/// Obstacle `index`: its center pose and full edge lengths (m).
+pub fn obstacle(index: usize, pose: Pose, size: Vector) -> Result<OrientedBox> {
+    OrientedBox::new(pose, size / 2.0).map_err(|e| match e {
         Error::InvalidArgument { reason, .. } => {
             Error::invalid(format!("obstacles[{index}].size"), reason)
         }
@@ -133,7 +128,7 @@ pub fn obstacle(index: usize, pose_values: &[Real], size: &[Real]) -> Result<Ori
 /// The request's robot fields as both transports carry them (unset = `None` / `false`).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RobotFields<'a> {
-    pub camera_to_base: Option<&'a [Real]>,
+    pub camera_to_base: Option<Pose>,
     pub joint_state: Option<&'a [Real]>,
     pub tcp_offset: Option<Real>,
     pub return_trajectory: bool,
@@ -151,8 +146,8 @@ pub fn robot(fields: RobotFields<'_>) -> Result<core::RobotRequest> {
         trajectory_rate_hz,
     } = fields;
     let mut robot = core::RobotRequest::default();
-    if let Some(m) = camera_to_base {
-        robot.camera_to_base = pose("robot.camera_to_base", m)?;
+    if let Some(pose) = camera_to_base {
+        robot.camera_to_base = pose;
     }
     if let Some(q) = joint_state {
         robot.joint_state = exactly::<6>("robot.joint_state", q)?;

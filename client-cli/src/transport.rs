@@ -7,7 +7,10 @@ use anyhow::{Context, Result, anyhow, bail};
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use grasp_api::pb;
+use grasp_api::proto::enums::WireEnum;
 use grasp_api::rest as dto;
+use grasp_core::pipeline::PlannerKind;
+use grasp_core::task::TaskKind;
 
 use crate::PlanArgs;
 use crate::access::Access;
@@ -168,18 +171,29 @@ async fn plan_grpc(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::
         CloudFile::Pcd(b) => Data::Pcd(b),
         // The gRPC contract carries f32 points (sensor precision).
         CloudFile::Points(p) => Data::Points(pb::Points {
-            xyz: p.iter().flatten().map(|v| *v as f32).collect(),
+            xyz_m: p.iter().flatten().map(|v| *v as f32).collect(),
             normals: vec![],
         }),
     };
     let request = pb::PlanRequest {
         cloud: Some(pb::Cloud { data: Some(data) }),
-        task: args.task.clone().map(|kind| pb::Task {
-            kind,
-            ..Default::default()
-        }),
+        task: args
+            .task
+            .as_deref()
+            .map(|kind| {
+                Ok::<_, grasp_core::Error>(pb::Task {
+                    kind: kind.parse::<TaskKind>()?.to_wire(),
+                    ..Default::default()
+                })
+            })
+            .transpose()?,
         max_grasps: args.max_grasps,
-        planner: args.planner.clone().unwrap_or_default(),
+        planner: args
+            .planner
+            .as_deref()
+            .map(str::parse::<PlannerKind>)
+            .transpose()?
+            .map_or(0, WireEnum::to_wire),
         num_points: args.num_points,
         seed: args.seed.unwrap_or(0),
         ..Default::default()

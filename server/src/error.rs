@@ -69,6 +69,17 @@ impl ServiceError {
         self.field.as_deref()
     }
 
+    /// The same error with its field path renamed, in the field and in the message, for a
+    /// transport whose messages name fields differently.
+    pub fn rename_field(mut self, rename: impl Fn(&str) -> String) -> Self {
+        if let Some(old) = self.field.take() {
+            let new = bounded(rename(&old));
+            self.message = self.message.replacen(&old, &new, 1);
+            self.field = Some(new);
+        }
+        self
+    }
+
     pub fn with_retry_after(mut self, after: Duration) -> Self {
         self.retry_after = Some(after);
         self
@@ -241,6 +252,25 @@ mod tests {
             ("TOO_MANY_POINTS", "graspd")
         );
         assert!(status.get_details_bad_request().is_none());
+    }
+
+    #[test]
+    fn a_renamed_field_is_renamed_in_the_message_and_the_violation() {
+        let e = ServiceError::from(grasp_core::Error::invalid(
+            "robot.joint_state[4]",
+            "6.3 rad is outside the joint limits",
+        ))
+        .rename_field(grasp_api::proto::proto_field_path);
+        assert_eq!(e.field(), Some("robot.joint_state_rad[4]"));
+        assert!(
+            e.message()
+                .starts_with("invalid robot.joint_state_rad[4]: 6.3 rad"),
+            "{}",
+            e.message()
+        );
+        let status = tonic::Status::from(e);
+        let bad = status.get_details_bad_request().expect("BadRequest detail");
+        assert_eq!(bad.field_violations[0].field, "robot.joint_state_rad[4]");
     }
 
     #[test]

@@ -210,3 +210,46 @@ pub async fn assert_valid_plan_works(s: &Server) {
     );
     assert!(!grpc.expect("gRPC plan").grasps.is_empty());
 }
+
+/// A gRPC response's pose as REST's 16 row-major numbers, to compare the two transports.
+pub fn row_major(pose: &Option<pb::Pose>) -> [f64; 16] {
+    let pose = grasp_api::proto::geometry::pose_in("pose", *pose).expect("a response pose");
+    grasp_core::math::pose_to_row_major(&pose)
+}
+
+/// A point (m) for a gRPC request.
+pub fn pb_point([x, y, z]: [f64; 3]) -> pb::Point {
+    pb::Point { x, y, z }
+}
+
+/// A vector for a gRPC request.
+pub fn pb_vector([x, y, z]: [f64; 3]) -> pb::Vector3 {
+    pb::Vector3 { x, y, z }
+}
+
+/// Panics unless `a` and `b` have the same shape and strings and their numbers agree to `tol`
+/// (relative to their size above 1): what both transports return for one request when a pose
+/// travels as a matrix over REST and as a quaternion over gRPC, which round differently.
+pub fn assert_json_close(a: &Value, b: &Value, tol: f64, path: &str) {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            let scale = x.abs().max(y.abs()).max(1.0);
+            assert!((x - y).abs() <= tol * scale, "{path}: {x} vs {y}");
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{path}: lengths");
+            for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                assert_json_close(x, y, tol, &format!("{path}[{i}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            let keys = |m: &serde_json::Map<String, Value>| m.keys().cloned().collect::<Vec<_>>();
+            assert_eq!(keys(x), keys(y), "{path}: keys");
+            for (k, v) in x {
+                assert_json_close(v, &y[k], tol, &format!("{path}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{path}"),
+    }
+}

@@ -51,12 +51,12 @@ pub fn grpc_request(points: &[[f32; 3]], seed: u64) -> pb::PlanRequest {
     pb::PlanRequest {
         cloud: Some(pb::Cloud {
             data: Some(pb::cloud::Data::Points(pb::Points {
-                xyz: points.iter().flatten().copied().collect(),
+                xyz_m: points.iter().flatten().copied().collect(),
                 normals: vec![],
             })),
         }),
         task: Some(pb::Task {
-            kind: "pick".into(),
+            kind: pb::TaskKind::Pick as i32,
             ..Default::default()
         }),
         seed,

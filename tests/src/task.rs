@@ -5,12 +5,13 @@
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use grasp_api::pb;
+use grasp_api::proto::enums::WireEnum;
 use grasp_core::grasp::Grasp;
 use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::parry::shape::Cuboid;
 use grasp_core::math::{Real, pose_from_row_major};
 use grasp_core::scene::Scene;
-use grasp_core::task::{FunctionalKind, FunctionalTruth};
+use grasp_core::task::{FunctionalKind, FunctionalTruth, TaskKind};
 use grasp_core::task::{TaskDescriptor, assess};
 use serde_json::{Value, json};
 
@@ -70,13 +71,17 @@ impl Example {
                 data: Some(pb::cloud::Data::Ply(self.ply.clone())),
             }),
             task: Some(pb::Task {
-                kind: self.kind.as_str().into(),
+                kind: TaskKind::Functional(self.kind).to_wire(),
                 ..Default::default()
             }),
-            planner: "geometric".into(),
+            planner: pb::Planner::Geometric as i32,
             table: Some(pb::Plane {
-                normal: normal.to_vec(),
-                d,
+                normal: Some(pb::Vector3 {
+                    x: normal[0],
+                    y: normal[1],
+                    z: normal[2],
+                }),
+                offset_m: d,
             }),
             max_grasps: Some(10),
             ..Default::default()

@@ -42,7 +42,7 @@ async fn the_field_at_fault_is_named_in_the_body_and_in_the_status_details() {
     let status = grpc_plan(
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
-            xyz: vec![0.0, 0.0, 0.5],
+            xyz_m: vec![0.0, 0.0, 0.5],
             normals: vec![0.0, 1.0],
         })),
     )
@@ -72,7 +72,7 @@ async fn empty_cloud() {
     let r = grpc_plan(
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
-            xyz: vec![],
+            xyz_m: vec![],
             normals: vec![],
         })),
     )
@@ -96,7 +96,7 @@ async fn all_nan_cloud() {
     let r = grpc_plan(
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
-            xyz: vec![f32::NAN; 300],
+            xyz_m: vec![f32::NAN; 300],
             normals: vec![],
         })),
     );
@@ -153,7 +153,7 @@ async fn ten_million_points_exceed_the_documented_limit() {
     let r = grpc_plan(
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
-            xyz: vec![0.5; 3 * N],
+            xyz_m: vec![0.5; 3 * N],
             normals: vec![],
         })),
     )
@@ -182,12 +182,16 @@ async fn malformed_json() {
     let r = grpc_plan(
         &s,
         scene::grpc_cloud(Data::Points(pb::Points {
-            xyz: vec![0.0; 4],
+            xyz_m: vec![0.0; 4],
             normals: vec![],
         })),
     )
     .await;
-    assert_status(r, Code::InvalidArgument, &["cloud.points.xyz", "4 numbers"]);
+    assert_status(
+        r,
+        Code::InvalidArgument,
+        &["cloud.points.xyz_m", "4 numbers"],
+    );
     assert_valid_plan_works(&s).await;
 }
 
@@ -208,11 +212,16 @@ async fn unknown_task_name() {
     ];
     assert_words(&message, &names);
     let mut request = scene::grpc_request(&[[0.0, 0.0, 1.0]], 0);
+    // gRPC names kinds by enum value: one this build does not know is refused, naming the field.
     request.task = Some(pb::Task {
-        kind: "open_sesame".into(),
+        kind: 99,
         ..Default::default()
     });
-    assert_status(grpc_plan(&s, request).await, Code::InvalidArgument, &names);
+    assert_status(
+        grpc_plan(&s, request).await,
+        Code::InvalidArgument,
+        &["task.kind", "99", "TaskKind"],
+    );
     assert_valid_plan_works(&s).await;
 }
 

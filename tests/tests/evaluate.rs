@@ -5,7 +5,7 @@
 use base64::Engine;
 use grasp_api::pb;
 use grasp_api::rest::{EvaluateRequest, EvaluateResponse};
-use grasp_e2e::{Server, grpc_client, rest_error, rest_post, server};
+use grasp_e2e::{Server, assert_json_close, grpc_client, rest_error, rest_post, server};
 use serde_json::{Value, json};
 use tonic::Code;
 
@@ -52,7 +52,7 @@ fn primitive_box() -> Value {
     json!({"shape": {"kind": "box", "half_extents": [0.02, 0.03, 0.04]}, "pose": IDENTITY_AT(0.04)})
 }
 
-/// The request over gRPC, number for number (the path grasp-cli takes).
+/// The request over gRPC, converted as grasp-cli converts it.
 fn grpc_request(body: &Value) -> pb::EvaluateRequest {
     let dto: EvaluateRequest = serde_json::from_value(body.clone()).expect("a valid REST body");
     pb::EvaluateRequest::try_from(dto).expect("a convertible request")
@@ -104,7 +104,14 @@ async fn evaluate_both(s: &Server, body: &Value) -> EvaluateResponse {
     rest.timings_ms.0.clear();
     grpc.timings_ms.0.clear();
     numeric_order(&mut rest);
-    assert_eq!(rest, grpc, "REST and gRPC disagree");
+    // Rotated object poses reach the core through a matrix over REST and a quaternion over gRPC:
+    // the answers agree to rounding, not bit for bit.
+    assert_json_close(
+        &serde_json::to_value(&rest).unwrap(),
+        &serde_json::to_value(&grpc).unwrap(),
+        1e-9,
+        "evaluate",
+    );
     rest
 }
 
@@ -376,7 +383,12 @@ async fn a_nan_pose_is_invalid() {
     rest_error(status, &body, 400);
     // gRPC carries it: refused by the edge's rigid-pose check, naming the grasp.
     let mut request = grpc_request(&box_request(primitive_box(), 0.08));
-    request.grasps[2].pose[3] = f64::NAN;
+    let position = request.grasps[2]
+        .pose
+        .as_mut()
+        .and_then(|p| p.position.as_mut())
+        .expect("a grasp position");
+    position.x = f64::NAN;
     let e = grpc_evaluate(&s, request).await.expect_err("NaN pose");
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("grasps[2].pose"), "{}", e.message());

@@ -5,7 +5,7 @@
 
 use grasp_api::pb;
 use grasp_api::pb::register_request::Model;
-use grasp_e2e::{grpc_client, rest_error, scene, server};
+use grasp_e2e::{grpc_client, rest_error, row_major, scene, server};
 use serde_json::{Value, json};
 use tonic::Code;
 
@@ -95,7 +95,7 @@ fn grpc_model() -> pb::Cloud {
     let (points, normals): (Vec<_>, Vec<_>) = l_model().into_iter().unzip();
     pb::Cloud {
         data: Some(pb::cloud::Data::Points(pb::Points {
-            xyz: points.into_iter().flatten().collect(),
+            xyz_m: points.into_iter().flatten().collect(),
             normals: normals.into_iter().flatten().collect(),
         })),
     }
@@ -104,7 +104,7 @@ fn grpc_model() -> pb::Cloud {
 fn grpc_points(points: &[[f32; 3]]) -> pb::Cloud {
     pb::Cloud {
         data: Some(pb::cloud::Data::Points(pb::Points {
-            xyz: points.iter().flatten().copied().collect(),
+            xyz_m: points.iter().flatten().copied().collect(),
             normals: vec![],
         })),
     }
@@ -136,10 +136,10 @@ fn request(cloud: pb::Cloud, model: Model) -> pb::RegisterRequest {
     pb::RegisterRequest {
         cloud: Some(cloud),
         model: Some(model),
-        init_pose: vec![],
+        init_pose: None,
         matching_epsilon: None,
         icp_max_iterations: None,
-        icp_convergence: None,
+        icp_convergence_m2: None,
         table: None,
         no_table: true,
         no_upright: false,
@@ -181,7 +181,7 @@ async fn an_inline_model_is_registered_alike_over_rest_and_grpc_and_absent_means
     let g = grpc_register(request(grpc_points(&view), Model::ModelCloud(grpc_model())))
         .await
         .unwrap();
-    let (grot, gtrans) = error(&g.pose);
+    let (grot, gtrans) = error(&row_major(&g.pose));
     assert!(grot < 2.0 && gtrans < 0.005, "{grot}° {gtrans} m");
     // The same f32 inputs and seed: the same answer.
     assert!(
@@ -256,7 +256,7 @@ async fn a_model_over_the_limit_is_refused_for_its_size() {
     assert!(message.contains(&n.to_string()), "{message}");
     let model = pb::Cloud {
         data: Some(pb::cloud::Data::Points(pb::Points {
-            xyz: points.into_iter().flatten().collect(),
+            xyz_m: points.into_iter().flatten().collect(),
             normals: vec![],
         })),
     };
@@ -298,7 +298,15 @@ async fn a_model_cloud_in_any_encoding_registers_as_its_points() {
         .await
         .unwrap();
     let rest: Vec<f64> = serde_json::from_value(poses[1].clone()).unwrap();
-    assert_eq!(g.pose, rest);
+    // The gRPC pose is the REST one to rounding: REST writes the same quaternion as a matrix.
+    let grpc_pose = row_major(&g.pose);
+    assert!(
+        grpc_pose
+            .iter()
+            .zip(&rest)
+            .all(|(a, b)| (a - b).abs() < 1e-12),
+        "{grpc_pose:?} vs {rest:?}"
+    );
 
     // Normals go with explicit points only.
     let (status, body) = rest_register(json!({

@@ -51,9 +51,9 @@ async fn every_grasp_has_joints_energy_and_duration_over_rest_and_grpc() {
     let grpc = grpc_plan(&s, request).await.expect("gRPC plan");
     assert_eq!(grpc.grasps.len(), grasps.len());
     for (g, r) in grpc.grasps.iter().zip(grasps) {
-        assert_eq!(g.joints.len(), 6);
+        assert_eq!(g.joints_rad.len(), 6);
         assert!(g.energy_j > 0.0 && g.duration_s > 0.0, "{g:?}");
-        for (a, b) in g.joints.iter().zip(r["joints"].as_array().unwrap()) {
+        for (a, b) in g.joints_rad.iter().zip(r["joints"].as_array().unwrap()) {
             assert!((a - b.as_f64().unwrap()).abs() < 1e-9);
         }
         assert!((g.energy_j - r["energy_j"].as_f64().unwrap()).abs() < 1e-9);
@@ -70,7 +70,21 @@ async fn a_singular_or_scaled_camera_to_base_is_refused_naming_it() {
     for v in [0, 1, 2, 4, 5, 6, 8, 9, 10] {
         scaled[v] *= 2.0;
     }
-    for bad in [zeros, scaled] {
+    // gRPC's pose is a position and a quaternion: the same two faults are a zero quaternion and
+    // one of norm 2.
+    let quaternion = |x: f64, y: f64, z: f64, w: f64| pb::Pose {
+        position: Some(pb::Point {
+            x: 0.45,
+            y: 0.0,
+            z: 0.75,
+        }),
+        orientation: Some(pb::Quaternion { x, y, z, w }),
+    };
+    let grpc_bad = [
+        quaternion(0.0, 0.0, 0.0, 0.0),
+        quaternion(0.0, 0.0, 0.0, 2.0),
+    ];
+    for (bad, grpc_bad) in [zeros, scaled].into_iter().zip(grpc_bad) {
         let body = json!({"cloud": {"points": [[0, 0, 1]]}, "robot": {"camera_to_base": bad}});
         let (status, body) = rest_plan(&s, body.to_string()).await;
         let (_, message) = rest_error(status, &body, 400);
@@ -78,7 +92,7 @@ async fn a_singular_or_scaled_camera_to_base_is_refused_naming_it() {
 
         let mut request = scene::grpc_request(&[[0.0, 0.0, 1.0]], 0);
         request.robot = Some(pb::RobotRequest {
-            camera_to_base: bad.clone(),
+            camera_to_base: Some(grpc_bad),
             ..Default::default()
         });
         let status = grpc_plan(&s, request).await.expect_err("must be refused");
@@ -107,8 +121,8 @@ fn bad_robots() -> Vec<BadRobot> {
     let mut beyond = standby.to_vec();
     beyond[4] = 6.3; // > 2π
     let short = standby[..5].to_vec();
-    let robot = |joint_state: Vec<f64>| pb::RobotRequest {
-        joint_state,
+    let robot = |joint_state_rad: Vec<f64>| pb::RobotRequest {
+        joint_state_rad,
         ..Default::default()
     };
     vec![
@@ -131,7 +145,7 @@ fn bad_robots() -> Vec<BadRobot> {
         BadRobot {
             rest: json!({"tcp_offset": -0.1}).to_string(),
             grpc: pb::RobotRequest {
-                tcp_offset: Some(f64::NAN),
+                tcp_offset_m: Some(f64::NAN),
                 ..Default::default()
             },
             field: "robot.tcp_offset",
@@ -139,7 +153,7 @@ fn bad_robots() -> Vec<BadRobot> {
         BadRobot {
             rest: json!({"tcp_offset": 0.6}).to_string(),
             grpc: pb::RobotRequest {
-                tcp_offset: Some(0.6),
+                tcp_offset_m: Some(0.6),
                 ..Default::default()
             },
             field: "robot.tcp_offset",
@@ -202,10 +216,11 @@ async fn bad_joint_states_tool_offsets_and_rates_are_refused_naming_the_field() 
         request.robot = Some(bad.grpc);
         let status = grpc_plan(&s, request).await.expect_err("must be refused");
         assert_eq!(status.code(), Code::InvalidArgument, "{status:?}");
+        // gRPC names the field as grasp.v1 does (robot.joint_state_rad[4]).
+        let field = grasp_api::proto::proto_field_path(bad.field);
         assert!(
-            status.message().contains(bad.field),
-            "{}: {}",
-            bad.field,
+            status.message().contains(&field),
+            "{field}: {}",
             status.message()
         );
     }
@@ -267,7 +282,7 @@ async fn trajectories_start_at_the_joint_state_and_end_at_the_grasp_over_both_tr
         ..scene::grpc_cloud(pb::cloud::Data::Ply(ply))
     };
     request.robot = Some(pb::RobotRequest {
-        joint_state: START.to_vec(),
+        joint_state_rad: START.to_vec(),
         return_trajectory: true,
         trajectory_rate_hz: Some(50.0),
         ..Default::default()
@@ -277,9 +292,9 @@ async fn trajectories_start_at_the_joint_state_and_end_at_the_grasp_over_both_tr
     for (g, r) in grpc.grasps.iter().zip(grasps) {
         let t = g.trajectory.as_ref().expect("trajectory");
         let n = t.times_s.len();
-        assert_eq!(t.positions.len(), 6 * n);
-        assert_eq!(&t.positions[..6], &START[..]);
-        assert_eq!(&t.positions[6 * (n - 1)..], &g.joints[..]);
+        assert_eq!(t.positions_rad.len(), 6 * n);
+        assert_eq!(&t.positions_rad[..6], &START[..]);
+        assert_eq!(&t.positions_rad[6 * (n - 1)..], &g.joints_rad[..]);
         assert_eq!(t.times_s, row(&r["trajectory"]["times_s"]));
         assert_eq!(t.segments.len(), 3);
     }

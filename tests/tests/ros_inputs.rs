@@ -96,7 +96,7 @@ async fn grpc_grasps(data: pb::cloud::Data) -> Vec<pb::Grasp> {
     let request = pb::PlanRequest {
         seed: 7,
         max_grasps: Some(10),
-        planner: "geometric".into(),
+        planner: pb::Planner::Geometric as i32,
         ..scene::grpc_cloud(data)
     };
     let grasps = grpc_plan(&server(), request).await.expect("plan").grasps;

@@ -7,7 +7,7 @@
 use grasp_api::pb;
 use grasp_core::task::FunctionalKind;
 use grasp_e2e::task::example;
-use grasp_e2e::{grpc_plan, rest_error, rest_plan, server};
+use grasp_e2e::{grpc_plan, pb_point, pb_vector, rest_error, rest_plan, row_major, server};
 use serde_json::{Value, json};
 use tonic::Code;
 
@@ -57,7 +57,7 @@ async fn each_builtin_task_returns_only_task_valid_grasps_over_both_transports()
         for (pg, g) in r.grasps.iter().zip(grasps) {
             let rest_pose = numbers(&g["pose"]);
             assert!(
-                pg.pose
+                row_major(&pg.pose)
                     .iter()
                     .zip(&rest_pose)
                     .all(|(a, b)| (a - b).abs() < 1e-9),
@@ -69,8 +69,8 @@ async fn each_builtin_task_returns_only_task_valid_grasps_over_both_transports()
             );
         }
         let frame = r.task_frame.expect("a task frame");
-        assert_eq!(frame.source, "registration");
-        assert_eq!(r.object_pose.len(), 16);
+        assert_eq!(frame.source, pb::TaskFrameSource::Registration as i32);
+        assert!(r.object_pose.is_some());
         assert!(r.registration.is_some() && r.no_task_frame_reason.is_empty());
     }
 }
@@ -111,7 +111,7 @@ async fn without_a_planner_a_task_gets_the_geometric_planner_over_both_transport
     );
 
     let mut grpc = ex.grpc_request();
-    grpc.planner = String::new();
+    grpc.planner = pb::Planner::Unspecified as i32;
     let r = grpc_plan(&s, grpc).await.expect("gRPC plan");
     assert_eq!(r.model.expect("model info").name, "geometric-gpd");
     assert_eq!(
@@ -121,7 +121,7 @@ async fn without_a_planner_a_task_gets_the_geometric_planner_over_both_transport
 }
 
 #[tokio::test]
-async fn the_plain_task_words_plan_as_their_kinds_over_both_transports() {
+async fn the_plain_task_words_plan_as_their_kinds() {
     let s = server();
     for (word, kind) in [
         ("door", FunctionalKind::DoorHandle),
@@ -137,23 +137,7 @@ async fn the_plain_task_words_plan_as_their_kinds_over_both_transports() {
         assert_eq!(status, 200, "{word}: {aliased}");
         assert_eq!(aliased["grasps"], canonical["grasps"], "{word}");
         assert_eq!(aliased["task_frame"], canonical["task_frame"], "{word}");
-
-        let mut request = ex.grpc_request();
-        request.task.as_mut().expect("a task").kind = word.into();
-        let r = grpc_plan(&s, request).await.expect("gRPC plan");
-        let poses: Vec<Vec<f64>> = canonical["grasps"]
-            .as_array()
-            .expect("grasps")
-            .iter()
-            .map(|g| numbers(&g["pose"]))
-            .collect();
-        assert_eq!(r.grasps.len(), poses.len(), "{word}");
-        for (pg, pose) in r.grasps.iter().zip(&poses) {
-            assert!(
-                pg.pose.iter().zip(pose).all(|(a, b)| (a - b).abs() < 1e-9),
-                "{word}: gRPC plans another grasp"
-            );
-        }
+        // gRPC names kinds by enum value, which has the canonical kinds only.
     }
 }
 
@@ -224,31 +208,30 @@ async fn assert_refused(rest_task: Value, grpc_task: pb::Task, words: &[&str]) {
 
 #[tokio::test]
 async fn an_unknown_task_is_refused_with_the_choices() {
-    assert_refused(
-        json!({"kind": "open_sesame"}),
-        pb::Task {
-            kind: "open_sesame".into(),
-            ..Default::default()
-        },
-        &["open_sesame", "door_handle", "custom"],
-    )
-    .await;
+    let s = server();
+    let mut request = example(FunctionalKind::DrawerPull).rest_request();
+    request["task"] = json!({"kind": "open_sesame"});
+    let (status, body) = rest_plan(&s, request.to_string()).await;
+    let (_, message) = rest_error(status, &body, 400);
+    for w in ["open_sesame", "door_handle", "custom"] {
+        assert!(message.contains(w), "`{w}` not in `{message}`");
+    }
 }
 
 #[tokio::test]
 async fn a_custom_task_with_a_zero_length_axis_is_refused() {
     let frame = |axis: [f64; 3]| pb::TaskFrame {
-        origin: vec![0.0, 0.0, 0.6],
-        rotation_axis: axis.to_vec(),
-        force_direction: vec![0.0, -1.0, 0.0],
+        origin: Some(pb_point([0.0, 0.0, 0.6])),
+        rotation_axis: Some(pb_vector(axis)),
+        force_direction: Some(pb_vector([0.0, -1.0, 0.0])),
     };
     assert_refused(
         json!({"kind": "custom", "force_axis": "closing", "frame": {
             "origin": [0.0, 0.0, 0.6], "force_direction": [0.0, -1.0, 0.0],
             "rotation_axis": [0.0, 0.0, 0.0]}}),
         pb::Task {
-            kind: "custom".into(),
-            force_axis: "closing".into(),
+            kind: pb::TaskKind::Custom as i32,
+            force_axis: pb::ForceAxis::Closing as i32,
             frame: Some(frame([0.0, 0.0, 0.0])),
             ..Default::default()
         },
@@ -260,10 +243,10 @@ async fn a_custom_task_with_a_zero_length_axis_is_refused() {
         json!({"kind": "custom", "force_axis": "retract", "frame": {
             "origin": [0.0, 0.0, 0.6], "force_direction": [0.0, 0.0, 0.0]}}),
         pb::Task {
-            kind: "custom".into(),
-            force_axis: "retract".into(),
+            kind: pb::TaskKind::Custom as i32,
+            force_axis: pb::ForceAxis::Retract as i32,
             frame: Some(pb::TaskFrame {
-                force_direction: vec![0.0; 3],
+                force_direction: Some(pb_vector([0.0; 3])),
                 ..frame([0.0, 0.0, 1.0])
             }),
             ..Default::default()
@@ -279,7 +262,7 @@ async fn theta_max_out_of_range_is_refused() {
         assert_refused(
             json!({"kind": "drawer_pull", "theta_max_deg": deg}),
             pb::Task {
-                kind: "drawer_pull".into(),
+                kind: pb::TaskKind::DrawerPull as i32,
                 theta_max_deg: Some(deg),
                 ..Default::default()
             },

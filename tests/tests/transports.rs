@@ -1,7 +1,9 @@
 //! REST and gRPC are one service: the same scene gives the same grasps over both.
 
 use base64::Engine;
-use grasp_e2e::{grpc_plan, rest_plan, scene, server};
+use grasp_api::proto::enums::WireEnum;
+use grasp_core::pipeline::RejectReason;
+use grasp_e2e::{grpc_plan, rest_plan, row_major, scene, server};
 
 #[tokio::test]
 async fn rest_and_grpc_give_the_same_grasps() {
@@ -39,15 +41,15 @@ async fn rest_and_grpc_give_the_same_grasps() {
             .map(|v| v.as_f64().unwrap())
             .collect();
         assert_eq!(pose.len(), 16);
-        for (a, b) in pose.iter().zip(&g.pose) {
+        let grpc_pose = row_major(&g.pose);
+        for (a, b) in pose.iter().zip(&grpc_pose) {
             assert!(
                 (a - b).abs() < 1e-6,
-                "grasp {i}: pose {pose:?} vs {:?}",
-                g.pose
+                "grasp {i}: pose {pose:?} vs {grpc_pose:?}"
             );
         }
         assert!(
-            (r["width"].as_f64().unwrap() - g.width).abs() < 1e-6,
+            (r["width"].as_f64().unwrap() - g.width_m).abs() < 1e-6,
             "grasp {i} width"
         );
         assert!(
@@ -55,10 +57,12 @@ async fn rest_and_grpc_give_the_same_grasps() {
             "grasp {i} score"
         );
     }
-    for (reason, n) in &grpc.rejected {
+    assert_eq!(grpc.rejected.len(), RejectReason::ALL.len());
+    for r in &grpc.rejected {
+        let reason = RejectReason::from_response("reason", r.reason).unwrap();
         assert_eq!(
-            rest["rejected"][reason].as_u64(),
-            Some(*n),
+            rest["rejected"][reason.as_str()].as_u64(),
+            Some(r.count),
             "rejected {reason}"
         );
     }
@@ -79,7 +83,7 @@ async fn json_points_and_grpc_points_give_the_same_grasps() {
     let rest_grasps = rest["grasps"].as_array().expect("grasps");
     assert_eq!(rest_grasps.len(), grpc.grasps.len());
     for (i, (r, g)) in rest_grasps.iter().zip(&grpc.grasps).enumerate() {
-        for (a, b) in r["pose"].as_array().unwrap().iter().zip(&g.pose) {
+        for (a, b) in r["pose"].as_array().unwrap().iter().zip(row_major(&g.pose)) {
             assert!((a.as_f64().unwrap() - b).abs() < 1e-6, "grasp {i}");
         }
     }

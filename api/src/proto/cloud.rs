@@ -27,8 +27,8 @@ pub fn cloud_input(field: &str, value: pb::Cloud) -> Result<CloudInput> {
             field,
             "set exactly one of points, points_f32, ply, pcd, depth, pointcloud2",
         )),
-        Some(Data::Points(pb::Points { xyz, normals })) => {
-            let points = triples(&format!("{field}.points.xyz"), &xyz)?
+        Some(Data::Points(pb::Points { xyz_m, normals })) => {
+            let points = triples(&format!("{field}.points.xyz_m"), &xyz_m)?
                 .into_iter()
                 .map(Point::from)
                 .collect();
@@ -191,7 +191,7 @@ pub fn pb_cloud(cloud: &CloudInput) -> pb::Cloud {
         |v: &[Vector]| -> Vec<f32> { v.iter().flat_map(|p| p.iter().map(|&c| c as f32)).collect() };
     let data = match cloud {
         CloudInput::Points { points, normals } => Data::Points(pb::Points {
-            xyz: points
+            xyz_m: points
                 .iter()
                 .flat_map(|p| p.coords.iter().map(|&v| v as f32))
                 .collect(),

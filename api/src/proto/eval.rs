@@ -9,14 +9,25 @@ use grasp_core::eval::{
     self as core, Contact, EvalObject, EvalScene, EvalTarget, GroundTruthInput, ObjectSource,
     Verdict,
 };
-use grasp_core::geometry::Plane;
-use grasp_core::gripper::GripperGeometry;
-use grasp_core::math::{Point, Real, pose_to_row_major};
+use grasp_core::grasp::Grasp;
+use grasp_core::math::{Point, Real};
 use grasp_core::scene::ShapeSpec;
 use grasp_core::{Error, Result};
 
-use crate::fields::{grasp, key, obstacle_label, override_gripper, plane, point, pose};
+use super::enums::{WireEnum, shape_kind};
+use super::geometry::{point_out, pose_in, pose_out, vector_in, vector_out};
+use super::{gripper_out, plane_in, plane_out};
+use crate::fields::{key, obstacle_label, override_gripper};
 use crate::pb;
+
+/// A grasp of the request (`field` names it); ranges are the core's checks.
+fn grasp_in(field: &str, pose: Option<pb::Pose>, width: Real, score: Real) -> Result<Grasp> {
+    Ok(Grasp {
+        pose: pose_in(&format!("{field}.pose"), pose)?,
+        width,
+        score,
+    })
+}
 
 impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
     type Error = Error;
@@ -32,9 +43,16 @@ impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
         let grasps = grasps
             .into_iter()
             .enumerate()
-            .map(|(i, pb::GraspInput { pose, width, score })| {
-                grasp(&format!("grasps[{i}]"), &pose, width, score)
-            })
+            .map(
+                |(
+                    i,
+                    pb::GraspInput {
+                        pose,
+                        width_m,
+                        score,
+                    },
+                )| grasp_in(&format!("grasps[{i}]"), pose, width_m, score),
+            )
             .collect::<Result<_>>()?;
         use pb::evaluate_request::Target;
         let target = match target {
@@ -47,17 +65,13 @@ impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
                     .enumerate()
                     .map(|(i, o)| eval_object(i, o))
                     .collect::<Result<_>>()?,
-                table: table
-                    .map(|pb::Plane { normal, d }| plane("scene.table", &normal, d))
-                    .transpose()?,
+                table: table.map(|t| plane_in("scene.table", t)).transpose()?,
             }),
             Some(Target::Cloud(pb::EvalCloud { cloud, table })) => EvalTarget::Cloud {
                 cloud: CloudInput::try_from(
                     cloud.ok_or_else(|| Error::invalid("cloud.cloud", "is required"))?,
                 )?,
-                table: table
-                    .map(|pb::Plane { normal, d }| plane("cloud.table", &normal, d))
-                    .transpose()?,
+                table: table.map(|t| plane_in("cloud.table", t)).transpose()?,
             },
         };
         let mut request = core::EvaluateRequest::new(grasps, target);
@@ -69,19 +83,19 @@ impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
                     i,
                     pb::GroundTruthGrasp {
                         pose,
-                        width,
+                        width_m,
                         score,
                         object,
                     },
                 )| {
                     Ok(GroundTruthInput {
-                        grasp: grasp(&format!("ground_truth[{i}]"), &pose, width, score)?,
+                        grasp: grasp_in(&format!("ground_truth[{i}]"), pose, width_m, score)?,
                         object,
                     })
                 },
             )
             .collect::<Result<_>>()?;
-        override_gripper(&mut request.gripper, gripper);
+        override_gripper(&mut request.gripper, gripper.map(Into::into));
         if let Some(mu) = friction_threshold {
             request.config.friction_threshold = mu;
         }
@@ -92,7 +106,7 @@ impl TryFrom<pb::EvaluateRequest> for core::EvaluateRequest {
 fn eval_object(index: usize, value: pb::EvalObject) -> Result<EvalObject> {
     let pb::EvalObject {
         shape,
-        pose: pose_values,
+        pose,
         label,
         name,
     } = value;
@@ -106,33 +120,33 @@ fn eval_object(index: usize, value: pb::EvalObject) -> Result<EvalObject> {
             ));
         }
         Some(Shape::ObjectId(id)) => ObjectSource::Library(id),
-        Some(Shape::Mesh(pb::Mesh { vertices, faces })) => {
-            ObjectSource::Shape(mesh(&format!("{field}.mesh"), &vertices, &faces)?)
+        Some(Shape::Mesh(pb::Mesh { vertices_m, faces })) => {
+            ObjectSource::Shape(mesh(&format!("{field}.mesh"), &vertices_m, &faces)?)
         }
-        Some(Shape::Box(pb::BoxShape { half_extents })) => ObjectSource::Shape(ShapeSpec::Box {
-            half_extents: point(&format!("{field}.box.half_extents"), &half_extents)?.coords,
+        Some(Shape::Box(pb::BoxShape { half_extents_m })) => ObjectSource::Shape(ShapeSpec::Box {
+            half_extents: vector_in(&format!("{field}.box.half_extents_m"), half_extents_m)?,
         }),
         Some(Shape::Cylinder(pb::CylinderShape {
-            radius,
-            half_height,
+            radius_m,
+            half_height_m,
         })) => ObjectSource::Shape(ShapeSpec::Cylinder {
-            radius,
-            half_height,
+            radius: radius_m,
+            half_height: half_height_m,
         }),
-        Some(Shape::Sphere(pb::SphereShape { radius })) => {
-            ObjectSource::Shape(ShapeSpec::Sphere { radius })
+        Some(Shape::Sphere(pb::SphereShape { radius_m })) => {
+            ObjectSource::Shape(ShapeSpec::Sphere { radius: radius_m })
         }
         Some(Shape::Capsule(pb::CapsuleShape {
-            radius,
-            half_height,
+            radius_m,
+            half_height_m,
         })) => ObjectSource::Shape(ShapeSpec::Capsule {
-            radius,
-            half_height,
+            radius: radius_m,
+            half_height: half_height_m,
         }),
     };
     Ok(EvalObject {
         source,
-        pose: pose(&format!("{field}.pose"), &pose_values)?,
+        pose: pose_in(&format!("{field}.pose"), pose)?,
         label,
         name: (!name.is_empty()).then_some(name),
     })
@@ -159,17 +173,6 @@ pub fn mesh(field: &str, vertices: &[Real], faces: &[u32]) -> Result<ShapeSpec> 
     })
 }
 
-fn pb_plane(p: &Plane) -> pb::Plane {
-    pb::Plane {
-        normal: p.normal.iter().copied().collect(),
-        d: p.d,
-    }
-}
-
-fn pb_pose(p: &grasp_core::math::Pose) -> Vec<Real> {
-    pose_to_row_major(p).to_vec()
-}
-
 /// The wire form of a domain request (what a client sends). Explicit points travel as f32, the
 /// gRPC contract's sensor precision.
 impl From<&core::EvaluateRequest> for pb::EvaluateRequest {
@@ -185,28 +188,19 @@ impl From<&core::EvaluateRequest> for pb::EvaluateRequest {
         let target = match target {
             EvalTarget::Scene(EvalScene { objects, table }) => Target::Scene(pb::EvalScene {
                 objects: objects.iter().map(pb_object).collect(),
-                table: table.as_ref().map(pb_plane),
+                table: table.as_ref().map(plane_out),
             }),
             EvalTarget::Cloud { cloud, table } => Target::Cloud(pb::EvalCloud {
                 cloud: Some(pb_cloud(cloud)),
-                table: table.as_ref().map(pb_plane),
+                table: table.as_ref().map(plane_out),
             }),
         };
-        let GripperGeometry {
-            max_width,
-            finger_thickness,
-            finger_depth,
-            finger_length,
-            finger_tip_z,
-            palm_thickness,
-            mass,
-        } = *gripper;
         pb::EvaluateRequest {
             grasps: grasps
                 .iter()
                 .map(|g| pb::GraspInput {
-                    pose: pb_pose(&g.pose),
-                    width: g.width,
+                    pose: Some(pose_out(&g.pose)),
+                    width_m: g.width,
                     score: g.score,
                 })
                 .collect(),
@@ -214,21 +208,13 @@ impl From<&core::EvaluateRequest> for pb::EvaluateRequest {
             ground_truth: ground_truth
                 .iter()
                 .map(|g| pb::GroundTruthGrasp {
-                    pose: pb_pose(&g.grasp.pose),
-                    width: g.grasp.width,
+                    pose: Some(pose_out(&g.grasp.pose)),
+                    width_m: g.grasp.width,
                     score: g.grasp.score,
                     object: g.object,
                 })
                 .collect(),
-            gripper: Some(pb::GripperOverrides {
-                max_width: Some(max_width),
-                finger_thickness: Some(finger_thickness),
-                finger_depth: Some(finger_depth),
-                finger_length: Some(finger_length),
-                finger_tip_z: Some(finger_tip_z),
-                palm_thickness: Some(palm_thickness),
-                mass: Some(mass),
-            }),
+            gripper: Some(gripper_out(gripper)),
             friction_threshold: Some(config.friction_threshold),
         }
     }
@@ -245,27 +231,27 @@ fn pb_object(o: &EvalObject) -> pb::EvalObject {
     let shape = match source {
         ObjectSource::Library(id) => Shape::ObjectId(id.clone()),
         ObjectSource::Shape(ShapeSpec::Box { half_extents }) => Shape::Box(pb::BoxShape {
-            half_extents: half_extents.iter().copied().collect(),
+            half_extents_m: Some(vector_out(half_extents)),
         }),
         ObjectSource::Shape(ShapeSpec::Cylinder {
             radius,
             half_height,
         }) => Shape::Cylinder(pb::CylinderShape {
-            radius: *radius,
-            half_height: *half_height,
+            radius_m: *radius,
+            half_height_m: *half_height,
         }),
         ObjectSource::Shape(ShapeSpec::Sphere { radius }) => {
-            Shape::Sphere(pb::SphereShape { radius: *radius })
+            Shape::Sphere(pb::SphereShape { radius_m: *radius })
         }
         ObjectSource::Shape(ShapeSpec::Capsule {
             radius,
             half_height,
         }) => Shape::Capsule(pb::CapsuleShape {
-            radius: *radius,
-            half_height: *half_height,
+            radius_m: *radius,
+            half_height_m: *half_height,
         }),
         ObjectSource::Shape(ShapeSpec::Mesh { vertices, faces }) => Shape::Mesh(pb::Mesh {
-            vertices: vertices
+            vertices_m: vertices
                 .iter()
                 .flat_map(|v| v.coords.iter().copied())
                 .collect(),
@@ -274,7 +260,7 @@ fn pb_object(o: &EvalObject) -> pb::EvalObject {
     };
     pb::EvalObject {
         shape: Some(shape),
-        pose: pb_pose(pose),
+        pose: Some(pose_out(pose)),
         label: *label,
         name: name.clone().unwrap_or_default(),
     }
@@ -294,9 +280,9 @@ impl From<&core::EvaluateResponse> for pb::EvaluateResponse {
             verdicts: verdicts.iter().map(pb::Verdict::from).collect(),
             metrics: Some(pb::EvalMetrics::from(metrics)),
             objects: objects.iter().map(pb::EvaluatedObject::from).collect(),
-            table: table.as_ref().map(pb_plane),
+            table: table.as_ref().map(plane_out),
             cloud: cloud.as_ref().map(pb::EvalCloudStats::from),
-            timings_ms: super::stage_timings(timings),
+            timings: super::stage_timings(timings),
         }
     }
 }
@@ -308,7 +294,7 @@ impl From<&core::EvaluatedObject> for pb::EvaluatedObject {
         pb::EvaluatedObject {
             label: *label,
             name: name.clone(),
-            kind: (*kind).to_owned(),
+            kind: shape_kind(kind),
         }
     }
 }
@@ -361,7 +347,7 @@ impl From<&Verdict> for pb::Verdict {
         } = value;
         pb::Verdict {
             success: *success,
-            reason: reason.as_str().to_owned(),
+            reason: reason.to_wire(),
             quality_mu: *quality_mu,
             min_mu: *min_mu,
             contacts: contacts
@@ -373,14 +359,14 @@ impl From<&Verdict> for pb::Verdict {
                          normal,
                          object,
                      }| pb::Contact {
-                        point: point.iter().copied().collect(),
-                        normal: normal.iter().copied().collect(),
+                        point: Some(point_out(point)),
+                        normal: Some(vector_out(normal)),
                         object: *object,
                     },
                 )
                 .collect(),
             object: *object,
-            closed_width: *closed_width,
+            closed_width_m: *closed_width,
             collided_with: collided_with.as_ref().map(obstacle_label),
         }
     }

@@ -1,13 +1,14 @@
 use grasp_core::ErrorKind;
-use grasp_core::grasp::Grasp;
+use grasp_core::geometry::Plane;
+use grasp_core::gripper::GripperGeometry;
 use grasp_core::math::{Pose, Rotation, Vector};
 use grasp_core::scene::Obstacle;
 use proptest::prelude::*;
 
 use super::*;
 
-fn identity() -> Vec<Real> {
-    pose_to_row_major(&Pose::identity()).to_vec()
+fn identity() -> Option<pb::Pose> {
+    Some(pose_out(&Pose::identity()))
 }
 
 fn object(shape: pb::eval_object::Shape) -> pb::EvalObject {
@@ -23,7 +24,7 @@ fn request(objects: Vec<pb::EvalObject>) -> pb::EvaluateRequest {
     pb::EvaluateRequest {
         grasps: vec![pb::GraspInput {
             pose: identity(),
-            width: 0.04,
+            width_m: 0.04,
             score: 0.5,
         }],
         target: Some(pb::evaluate_request::Target::Scene(pb::EvalScene {
@@ -66,16 +67,21 @@ fn malformed_messages_name_the_field() {
     assert!(err(r).to_string().contains("scene, cloud"));
     let e = err(request(vec![pb::EvalObject {
         shape: None,
-        ..object(Shape::Sphere(pb::SphereShape { radius: 0.1 }))
+        ..object(Shape::Sphere(pb::SphereShape { radius_m: 0.1 }))
     }]));
     assert!(e.to_string().contains("scene.objects[0]"), "{e}");
     let e = err(request(vec![object(Shape::Mesh(pb::Mesh {
-        vertices: vec![0.0; 7],
+        vertices_m: vec![0.0; 7],
         faces: vec![0, 1, 2],
     }))]));
     assert!(e.to_string().contains("scene.objects[0].mesh"), "{e}");
     let mut r = request(vec![]);
-    r.grasps[0].pose[3] = Real::NAN;
+    r.grasps[0]
+        .pose
+        .as_mut()
+        .and_then(|p| p.position.as_mut())
+        .unwrap()
+        .x = Real::NAN;
     let e = err(r);
     assert_eq!(e.kind(), ErrorKind::InvalidArgument);
     assert!(e.to_string().contains("grasps[0].pose"), "{e}");
@@ -105,7 +111,7 @@ fn close(a: &Pose, b: &Pose) -> bool {
 }
 
 proptest! {
-    /// domain → proto → domain is the identity (poses to rounding: they travel as matrices).
+    /// domain → proto → domain is the identity (poses to rounding: they travel as quaternions).
     #[test]
     fn domain_proto_domain_is_the_identity(
         poses in prop::collection::vec(arb_pose(), 6),
@@ -189,7 +195,7 @@ fn verdicts_carry_reason_names_and_labels() {
         collided_with: Some(Obstacle::Table),
     };
     let p = pb::Verdict::from(&v);
-    assert_eq!(p.reason, "collision");
+    assert_eq!(p.reason, pb::VerdictReason::Collision as i32);
     assert_eq!(p.collided_with, Some(0));
     assert!(p.contacts.is_empty());
     assert_eq!(key(0.2f64), "0.2");

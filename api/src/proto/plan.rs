@@ -2,13 +2,15 @@
 //! wire names whose empty string is the default.
 
 use grasp_core::cloud::io::CloudInput;
-use grasp_core::math::{pose_to_row_major, quaternion_wxyz};
+use grasp_core::geometry::Aabb;
 use grasp_core::pipeline::{self as core, PlannerKind, RejectReason};
 use grasp_core::robot::{SampledSegment, SampledTrajectory};
-use grasp_core::task::TaskKind;
 use grasp_core::{Error, Result};
 
-use crate::fields::{RobotFields, aabb, obstacle, override_gripper, plane, point, robot};
+use super::enums::WireEnum;
+use super::geometry::{optional_pose_in, point_in, point_out, pose_in, pose_out, vector_in};
+use super::{plane_in, plane_out};
+use crate::fields::{RobotFields, obstacle, override_gripper, robot};
 use crate::pb;
 
 impl TryFrom<pb::PlanRequest> for core::PlanRequest {
@@ -27,7 +29,7 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             workspace,
             table,
             viewpoint,
-            clearance,
+            clearance_m,
             robot: robot_request,
             prefer_low_energy,
             return_rejected,
@@ -38,41 +40,48 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
         if let Some(n) = max_grasps {
             request.max_grasps = n as usize;
         }
-        request.planner = planner_kind(&planner)?;
+        request.planner = PlannerKind::from_wire("planner", planner)?.unwrap_or(PlannerKind::Auto);
         if let Some(n) = num_points {
             request.num_points = n as usize;
         }
         request.seed = seed;
-        override_gripper(&mut request.gripper, gripper);
+        override_gripper(&mut request.gripper, gripper.map(Into::into));
         request.obstacles = obstacles
             .into_iter()
             .enumerate()
-            .map(|(i, pb::Box { pose, size })| obstacle(i, &pose, &size))
+            .map(|(i, pb::Box { pose, size_m })| {
+                let pose = pose_in(&format!("obstacles[{i}].pose"), pose)?;
+                let size = vector_in(&format!("obstacles[{i}].size_m"), size_m)?;
+                obstacle(i, pose, size)
+            })
             .collect::<Result<_>>()?;
         if let Some(pb::Aabb { min, max }) = workspace {
-            request.workspace = Some(aabb(&min, &max)?);
+            request.workspace = Some(Aabb::new(
+                point_in("workspace.min", min)?,
+                point_in("workspace.max", max)?,
+            )?);
         }
-        if let Some(pb::Plane { normal, d }) = table {
-            request.table = Some(plane("table", &normal, d)?);
+        if let Some(t) = table {
+            request.table = Some(plane_in("table", t)?);
         }
-        if !viewpoint.is_empty() {
-            request.viewpoint = point("viewpoint", &viewpoint)?;
+        if let Some(v) = viewpoint {
+            request.viewpoint = point_in("viewpoint", Some(v))?;
         }
-        if let Some(c) = clearance {
+        if let Some(c) = clearance_m {
             request.clearance = c;
         }
         if let Some(pb::RobotRequest {
             camera_to_base,
-            joint_state,
-            tcp_offset,
+            joint_state_rad,
+            tcp_offset_m,
             return_trajectory,
             trajectory_rate_hz,
         }) = robot_request
         {
             request.robot = robot(RobotFields {
-                camera_to_base: (!camera_to_base.is_empty()).then_some(&camera_to_base[..]),
-                joint_state: (!joint_state.is_empty()).then_some(&joint_state[..]),
-                tcp_offset,
+                camera_to_base: optional_pose_in("robot.camera_to_base", camera_to_base)?,
+                joint_state: (!joint_state_rad.is_empty()).then_some(&joint_state_rad[..]),
+                tcp_offset: tcp_offset_m,
                 return_trajectory,
                 trajectory_rate_hz,
             })?;
@@ -80,24 +89,6 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
         request.prefer_low_energy = prefer_low_energy;
         request.return_rejected = return_rejected;
         Ok(request)
-    }
-}
-
-/// A task name; the empty string is the default (`pick`).
-pub fn task_kind(name: &str) -> Result<TaskKind> {
-    if name.is_empty() {
-        Ok(TaskKind::Pick)
-    } else {
-        name.parse()
-    }
-}
-
-/// A planner name; the empty string is the default (`auto`).
-pub fn planner_kind(name: &str) -> Result<PlannerKind> {
-    if name.is_empty() {
-        Ok(PlannerKind::Auto)
-    } else {
-        name.parse()
     }
 }
 
@@ -120,15 +111,15 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
             grasps: grasps.iter().map(pb::Grasp::from).collect(),
             rejected: RejectReason::ALL
                 .iter()
-                .map(|r| (r.as_str().to_owned(), rejected.get(*r) as u64))
+                .map(|r| pb::RejectionCount {
+                    reason: r.to_wire(),
+                    count: rejected.get(*r) as u64,
+                })
                 .collect(),
             candidates: *candidates as u64,
             cloud: Some(pb::CloudStats::from(cloud)),
-            table: table.as_ref().map(|p| pb::Plane {
-                normal: p.normal.iter().copied().collect(),
-                d: p.d,
-            }),
-            timings_ms: super::stage_timings(timings),
+            table: table.as_ref().map(plane_out),
+            timings: super::stage_timings(timings),
             model: Some(pb::ModelInfo::from(model)),
             task_frame,
             object_pose,
@@ -193,7 +184,7 @@ impl From<&SampledSegment> for pb::TrajectorySegment {
             end_s,
         } = *value;
         pb::TrajectorySegment {
-            kind: kind.as_str().to_owned(),
+            kind: kind.to_wire(),
             start_s,
             end_s,
             first_sample: first as u32,
@@ -228,13 +219,11 @@ impl From<&core::PlannedGrasp> for pb::Grasp {
             None => (Vec::new(), 0.0, 0.0, Vec::new(), None),
         };
         pb::Grasp {
-            pose: pose_to_row_major(pose).to_vec(),
-            position: pose.translation.vector.iter().copied().collect(),
-            orientation_wxyz: quaternion_wxyz(&pose.rotation).to_vec(),
-            width: *width,
+            pose: Some(pose_out(pose)),
+            width_m: *width,
             score: *score,
-            base_point: base_point.iter().copied().collect(),
-            joints,
+            base_point: Some(point_out(base_point)),
+            joints_rad: joints,
             energy_j,
             duration_s,
             peak_torque_nm,
@@ -256,8 +245,8 @@ impl From<&SampledTrajectory> for pb::Trajectory {
         pb::Trajectory {
             sample_rate_hz: *sample_rate_hz,
             times_s: times_s.clone(),
-            positions: positions.iter().flatten().copied().collect(),
-            velocities: velocities.iter().flatten().copied().collect(),
+            positions_rad: positions.iter().flatten().copied().collect(),
+            velocities_rad_per_s: velocities.iter().flatten().copied().collect(),
             segments: segments.iter().map(pb::TrajectorySegment::from).collect(),
         }
     }

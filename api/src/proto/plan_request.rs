@@ -4,14 +4,15 @@
 //! so the server's defaults cannot differ from the client's; explicit points become f32, the
 //! contract's sensor precision.
 
-use grasp_core::geometry::{Aabb, OrientedBox, Plane};
-use grasp_core::gripper::GripperGeometry;
-use grasp_core::math::pose_to_row_major;
+use grasp_core::geometry::{Aabb, OrientedBox};
 use grasp_core::pipeline::{self as core, default_camera_to_base};
 use grasp_core::task::TaskParams;
 
 use super::cloud::pb_cloud;
+use super::enums::WireEnum;
+use super::geometry::{point_out, pose_out, vector_out};
 use super::task::frame_out;
+use super::{gripper_out, plane_out};
 use crate::pb;
 
 impl From<&core::PlanRequest> for pb::PlanRequest {
@@ -44,74 +45,50 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
             force_axis,
             frame,
         } = task_params;
-        let GripperGeometry {
-            max_width,
-            finger_thickness,
-            finger_depth,
-            finger_length,
-            finger_tip_z,
-            palm_thickness,
-            mass,
-        } = *gripper;
         let core::RobotRequest {
             camera_to_base,
             joint_state,
             tcp_offset,
             trajectory_rate_hz,
         } = robot;
-        let vec3 = |v: &[f64]| v.to_vec();
         pb::PlanRequest {
             cloud: Some(pb_cloud(cloud)),
             task: Some(pb::Task {
-                kind: task.as_str().to_owned(),
+                kind: task.to_wire(),
                 model_id: model_id.clone().unwrap_or_default(),
                 theta_max_deg: *theta_max_deg,
                 tau_min_nm: *tau_min_nm,
                 applied_force_n: *applied_force_n,
-                force_axis: force_axis.map_or_else(String::new, |a| a.as_str().to_owned()),
+                force_axis: force_axis.map_or(0, WireEnum::to_wire),
                 frame: frame.as_ref().map(frame_out),
             }),
             // Counts above u32::MAX cannot pass the core's limits; saturating keeps them refused.
             max_grasps: Some(u32::try_from(*max_grasps).unwrap_or(u32::MAX)),
-            planner: planner.as_str().to_owned(),
+            planner: planner.to_wire(),
             num_points: Some(u32::try_from(*num_points).unwrap_or(u32::MAX)),
             seed: *seed,
-            gripper: Some(pb::GripperOverrides {
-                max_width: Some(max_width),
-                finger_thickness: Some(finger_thickness),
-                finger_depth: Some(finger_depth),
-                finger_length: Some(finger_length),
-                finger_tip_z: Some(finger_tip_z),
-                palm_thickness: Some(palm_thickness),
-                mass: Some(mass),
-            }),
+            gripper: Some(gripper_out(gripper)),
             obstacles: obstacles
                 .iter()
                 .map(|OrientedBox { pose, half_extents }| pb::Box {
-                    pose: pose_to_row_major(pose).to_vec(),
-                    size: (half_extents * 2.0).iter().copied().collect(),
+                    pose: Some(pose_out(pose)),
+                    size_m: Some(vector_out(&(half_extents * 2.0))),
                 })
                 .collect(),
             workspace: workspace.as_ref().map(|Aabb { min, max }| pb::Aabb {
-                min: vec3(min.coords.as_slice()),
-                max: vec3(max.coords.as_slice()),
+                min: Some(point_out(min)),
+                max: Some(point_out(max)),
             }),
-            table: table.as_ref().map(|Plane { normal, d }| pb::Plane {
-                normal: vec3(normal.as_slice()),
-                d: *d,
-            }),
-            viewpoint: vec3(viewpoint.coords.as_slice()),
-            clearance: Some(*clearance),
+            table: table.as_ref().map(plane_out),
+            viewpoint: Some(point_out(viewpoint)),
+            clearance_m: Some(*clearance),
             robot: Some(pb::RobotRequest {
-                // Empty is the default camera exactly: a pose rebuilt from its matrix may differ
-                // from it in the last bits.
-                camera_to_base: if *camera_to_base == default_camera_to_base() {
-                    Vec::new()
-                } else {
-                    pose_to_row_major(camera_to_base).to_vec()
-                },
-                joint_state: joint_state.to_vec(),
-                tcp_offset: *tcp_offset,
+                // Unset is the default camera exactly: a pose rebuilt from its quaternion may
+                // differ from it in the last bits.
+                camera_to_base: (*camera_to_base != default_camera_to_base())
+                    .then(|| pose_out(camera_to_base)),
+                joint_state_rad: joint_state.to_vec(),
+                tcp_offset_m: *tcp_offset,
                 return_trajectory: trajectory_rate_hz.is_some(),
                 trajectory_rate_hz: *trajectory_rate_hz,
             }),
@@ -124,6 +101,7 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
 #[cfg(test)]
 mod tests {
     use grasp_core::cloud::io::CloudInput;
+    use grasp_core::geometry::Plane;
     use grasp_core::math::{Point, Pose, Vector};
     use grasp_core::pipeline::PlannerKind;
     use grasp_core::task::ForceAxis;
@@ -135,8 +113,8 @@ mod tests {
         core::PlanRequest::try_from(pb::PlanRequest::from(request)).unwrap()
     }
 
-    /// Poses travel as matrices, so a rebuilt rotation is equal to rounding (and may be the
-    /// opposite quaternion of the same rotation).
+    /// A rotation rebuilt from its quaternion is equal to rounding (and may be the opposite
+    /// quaternion of the same rotation).
     fn assert_same_pose(a: &Pose, b: &Pose) {
         let d = a.inverse() * b;
         assert!(d.rotation.angle() < 1e-12, "{a} vs {b}");

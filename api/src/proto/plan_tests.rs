@@ -2,18 +2,27 @@ use grasp_core::ErrorKind;
 use grasp_core::geometry::OrientedBox;
 use grasp_core::grasp::Grasp;
 use grasp_core::math::{Point, Pose, Real, Rotation, Vector, na};
-use grasp_core::task::FunctionalKind;
+use grasp_core::task::{FunctionalKind, TaskKind};
 use proptest::prelude::*;
 
 use super::*;
+use crate::proto::geometry;
 
-fn cloud(xyz: Vec<f32>) -> Option<pb::Cloud> {
+fn cloud(xyz_m: Vec<f32>) -> Option<pb::Cloud> {
     Some(pb::Cloud {
         data: Some(pb::cloud::Data::Points(pb::Points {
-            xyz,
+            xyz_m,
             normals: vec![],
         })),
     })
+}
+
+fn xyz(x: Real, y: Real, z: Real) -> Option<pb::Point> {
+    Some(pb::Point { x, y, z })
+}
+
+fn vector(x: Real, y: Real, z: Real) -> Option<pb::Vector3> {
+    Some(pb::Vector3 { x, y, z })
 }
 
 fn request() -> pb::PlanRequest {
@@ -43,28 +52,29 @@ fn unset_fields_take_the_spec_defaults() {
 fn set_fields_reach_the_domain_request() {
     let mut p = request();
     p.task = Some(pb::Task {
-        kind: "door_handle".into(),
+        kind: pb::TaskKind::DoorHandle as i32,
         ..Default::default()
     });
     p.max_grasps = Some(3);
-    p.planner = "geometric".into();
+    p.planner = pb::Planner::Geometric as i32;
     p.num_points = Some(512);
     p.seed = 7;
     p.gripper = Some(pb::GripperOverrides {
-        max_width: Some(0.1),
+        max_width_m: Some(0.1),
+        mass_kg: Some(1.5),
         ..Default::default()
     });
-    p.viewpoint = vec![0.0, 0.0, -1.0];
-    p.clearance = Some(0.01);
+    p.viewpoint = xyz(0.0, 0.0, -1.0);
+    p.clearance_m = Some(0.01);
     p.table = Some(pb::Plane {
-        normal: vec![0.0, 0.0, -2.0],
-        d: 1.5,
+        normal: vector(0.0, 0.0, -2.0),
+        offset_m: 1.5,
     });
     let r = core::PlanRequest::try_from(p).unwrap();
     assert_eq!(r.task, TaskKind::Functional(FunctionalKind::DoorHandle));
     assert_eq!((r.max_grasps, r.num_points, r.seed), (3, 512, 7));
     assert_eq!(r.planner, PlannerKind::Geometric);
-    assert_eq!(r.gripper.max_width, 0.1);
+    assert_eq!((r.gripper.max_width, r.gripper.mass), (0.1, 1.5));
     assert_eq!(r.gripper.finger_length, 0.045);
     assert_eq!(r.viewpoint, Point::new(0.0, 0.0, -1.0));
     assert_eq!(r.clearance, 0.01);
@@ -86,30 +96,27 @@ fn missing_cloud_and_ragged_points_are_invalid() {
 }
 
 #[test]
-fn unknown_names_list_the_choices() {
+fn unknown_enum_values_name_their_field() {
     let mut p = request();
     p.task = Some(pb::Task {
-        kind: "juggle".into(),
+        kind: 42,
         ..Default::default()
     });
     let msg = err(p);
-    assert!(
-        msg.contains("juggle") && msg.contains("kettle_handle"),
-        "{msg}"
-    );
+    assert!(msg.contains("task.kind") && msg.contains("42"), "{msg}");
     let mut p = request();
-    p.planner = "oracle".into();
+    p.planner = -1;
     let msg = err(p);
-    assert!(msg.contains("oracle") && msg.contains("geometric"), "{msg}");
+    assert!(msg.contains("planner") && msg.contains("-1"), "{msg}");
 }
 
 #[test]
-fn obstacles_need_rigid_poses_and_three_positive_sizes() {
-    let identity = pose_to_row_major(&Pose::identity()).to_vec();
+fn obstacles_need_unit_quaternions_and_three_positive_sizes() {
+    let identity = geometry::pose_out(&Pose::identity());
     let mut p = request();
     p.obstacles = vec![pb::Box {
-        pose: identity.clone(),
-        size: vec![0.1, 0.2, 0.3],
+        pose: Some(identity),
+        size_m: vector(0.1, 0.2, 0.3),
     }];
     let r = core::PlanRequest::try_from(p.clone()).unwrap();
     assert_eq!(
@@ -117,35 +124,35 @@ fn obstacles_need_rigid_poses_and_three_positive_sizes() {
         vec![OrientedBox::new(Pose::identity(), Vector::new(0.05, 0.1, 0.15)).unwrap()]
     );
 
-    let mut scaled = identity.clone();
-    scaled[0] = 2.0;
-    p.obstacles[0].pose = scaled;
+    let mut scaled = identity;
+    scaled.orientation.as_mut().unwrap().w = 2.0;
+    p.obstacles[0].pose = Some(scaled);
     let msg = err(p.clone());
     assert!(
-        msg.contains("obstacles[0].pose") && msg.contains("rigid"),
+        msg.contains("obstacles[0].pose.orientation") && msg.contains("unit quaternion"),
         "{msg}"
     );
 
-    p.obstacles[0].pose = identity[..12].to_vec();
-    assert!(err(p.clone()).contains("needs 16 numbers, got 12"));
+    p.obstacles[0].pose = None;
+    assert!(err(p.clone()).contains("obstacles[0].pose: is required"));
 
-    p.obstacles[0].pose = identity;
-    p.obstacles[0].size = vec![0.1, 0.0, 0.1];
+    p.obstacles[0].pose = Some(identity);
+    p.obstacles[0].size_m = vector(0.1, 0.0, 0.1);
     assert!(err(p.clone()).contains("obstacles[0].size"));
-    p.obstacles[0].size = vec![0.1, 0.1];
-    assert!(err(p).contains("needs 3 numbers, got 2"));
+    p.obstacles[0].size_m = None;
+    assert!(err(p).contains("obstacles[0].size_m: is required"));
 }
 
 #[test]
 fn workspace_and_viewpoint_are_checked() {
     let mut p = request();
     p.workspace = Some(pb::Aabb {
-        min: vec![0.0, 0.0, 1.0],
-        max: vec![1.0, 1.0, 0.0],
+        min: xyz(0.0, 0.0, 1.0),
+        max: xyz(1.0, 1.0, 0.0),
     });
     assert!(err(p).contains("workspace"));
     let mut p = request();
-    p.viewpoint = vec![0.0, Real::NAN, 0.0];
+    p.viewpoint = xyz(0.0, Real::NAN, 0.0);
     assert!(err(p).contains("viewpoint"));
 }
 
@@ -243,8 +250,8 @@ fn planned(pose: Pose) -> core::PlannedGrasp {
 }
 
 proptest! {
-    /// domain → proto → domain: the row-major pose of a grasp parses back to the same pose, and
-    /// position/quaternion agree with it.
+    /// domain → proto → domain: a grasp's pose parses back to the same pose, its quaternion in
+    /// x, y, z, w order.
     #[test]
     fn grasp_pose_round_trips(
         t in prop::array::uniform3(-2.0f64..2.0),
@@ -255,13 +262,13 @@ proptest! {
             Rotation::from_euler_angles(e[0], e[1], e[2]),
         );
         let g = pb::Grasp::from(&planned(pose));
-        let back = crate::fields::pose("pose", &g.pose).unwrap();
+        let back = geometry::pose_in("pose", g.pose).unwrap();
         prop_assert!((back.to_homogeneous() - pose.to_homogeneous()).abs().max() < 1e-12);
-        prop_assert_eq!(g.position.as_slice(), &t[..]);
-        let q = Rotation::from_quaternion(na::Quaternion::new(
-            g.orientation_wxyz[0], g.orientation_wxyz[1], g.orientation_wxyz[2],
-            g.orientation_wxyz[3],
-        ));
+        let wire = g.pose.unwrap();
+        let p = wire.position.unwrap();
+        prop_assert_eq!([p.x, p.y, p.z], t);
+        let q = wire.orientation.unwrap();
+        let q = Rotation::from_quaternion(na::Quaternion::new(q.w, q.x, q.y, q.z));
         prop_assert!(q.angle_to(&pose.rotation) < 1e-9);
     }
 }
@@ -291,13 +298,19 @@ fn response_lists_every_reason_and_keeps_stage_order() {
     };
     let p = pb::PlanResponse::from(&r);
     assert_eq!(p.rejected.len(), RejectReason::ALL.len());
-    assert_eq!(p.rejected["too_wide"], 4);
-    assert_eq!(p.rejected["duplicate"], 0);
-    let stages: Vec<_> = p.timings_ms.iter().map(|t| t.stage.as_str()).collect();
+    let count = |reason: pb::RejectReason| {
+        p.rejected
+            .iter()
+            .find(|r| r.reason == reason as i32)
+            .map(|r| r.count)
+    };
+    assert_eq!(count(pb::RejectReason::TooWide), Some(4));
+    assert_eq!(count(pb::RejectReason::Duplicate), Some(0));
+    let stages: Vec<_> = p.timings.iter().map(|t| t.stage.as_str()).collect();
     assert_eq!(stages, ["sanitize", "crop"]);
-    let b = &p.grasps[0].base_point;
+    let b = p.grasps[0].base_point.unwrap();
     assert!(
-        b.len() == 3 && b[0] == 0.0 && b[1] == 0.0 && (b[2] + 0.035).abs() < 1e-12,
+        b.x == 0.0 && b.y == 0.0 && (b.z + 0.035).abs() < 1e-12,
         "{b:?}"
     );
 }
@@ -307,16 +320,16 @@ fn task_fields_reach_the_domain_request_and_bad_ones_name_themselves() {
     let mut p = request();
     p.return_rejected = true;
     p.task = Some(pb::Task {
-        kind: "custom".into(),
+        kind: pb::TaskKind::Custom as i32,
         model_id: "kettle".into(),
         theta_max_deg: Some(20.0),
         tau_min_nm: Some(0.5),
         applied_force_n: Some(10.0),
-        force_axis: "pads".into(),
+        force_axis: pb::ForceAxis::Pads as i32,
         frame: Some(pb::TaskFrame {
-            origin: vec![0.0, 0.1, 0.6],
-            rotation_axis: vec![],
-            force_direction: vec![0.0, -2.0, 0.0],
+            origin: xyz(0.0, 0.1, 0.6),
+            rotation_axis: None,
+            force_direction: vector(0.0, -2.0, 0.0),
         }),
     });
     let r = core::PlanRequest::try_from(p.clone()).unwrap();
@@ -338,12 +351,12 @@ fn task_fields_reach_the_domain_request_and_bad_ones_name_themselves() {
         .frame
         .as_mut()
         .unwrap()
-        .rotation_axis = vec![0.0; 3];
+        .rotation_axis = vector(0.0, 0.0, 0.0);
     assert!(err(bad).contains("rotation_axis"));
     let mut bad = p.clone();
-    bad.task.as_mut().unwrap().frame.as_mut().unwrap().origin = vec![0.0; 2];
+    bad.task.as_mut().unwrap().frame.as_mut().unwrap().origin = None;
     assert!(err(bad).contains("task.frame.origin"));
     let mut bad = p;
-    bad.task.as_mut().unwrap().force_axis = "sideways".into();
-    assert!(err(bad).contains("sideways"));
+    bad.task.as_mut().unwrap().force_axis = 9;
+    assert!(err(bad).contains("task.force_axis"));
 }

@@ -2,12 +2,13 @@
 //! same validation as the REST shapes, through the shared helpers of [`crate::fields`]).
 
 use grasp_core::cloud::io::CloudInput;
-use grasp_core::math::pose_to_row_major;
 use grasp_core::registration::{ModelSource, RegisterRequest, RegisterResponse, TableChoice};
 use grasp_core::{Error, Result};
 
 use super::cloud::cloud_input;
-use crate::fields::{plane, pose};
+use super::geometry::{optional_pose_in, pose_out};
+use super::plane_in;
+use super::task::frame_out;
 use crate::pb;
 
 impl TryFrom<pb::RegisterRequest> for RegisterRequest {
@@ -20,7 +21,7 @@ impl TryFrom<pb::RegisterRequest> for RegisterRequest {
             init_pose,
             matching_epsilon,
             icp_max_iterations,
-            icp_convergence,
+            icp_convergence_m2,
             table,
             no_table,
             no_upright,
@@ -35,24 +36,18 @@ impl TryFrom<pb::RegisterRequest> for RegisterRequest {
             None => return Err(Error::invalid("model", "needs model_id or model_cloud")),
         };
         let mut request = RegisterRequest::new(CloudInput::try_from(cloud)?, model);
-        if !init_pose.is_empty() {
-            request.init_pose = Some(pose("init_pose", &init_pose)?);
-        }
+        request.init_pose = optional_pose_in("init_pose", init_pose)?;
         if let Some(e) = matching_epsilon {
             request.matching_epsilon = e;
         }
         if let Some(k) = icp_max_iterations {
             request.icp_max_iterations = k as usize;
         }
-        if let Some(e) = icp_convergence {
+        if let Some(e) = icp_convergence_m2 {
             request.icp_convergence = e;
         }
-        request.table = TableChoice::from_request(
-            table
-                .map(|pb::Plane { normal, d }| plane("table", &normal, d))
-                .transpose()?,
-            no_table,
-        )?;
+        request.table =
+            TableChoice::from_request(table.map(|t| plane_in("table", t)).transpose()?, no_table)?;
         request.upright = !no_upright;
         request.seed = seed;
         Ok(request)
@@ -75,28 +70,22 @@ impl From<&RegisterResponse> for pb::RegisterResponse {
         } = value;
         Self {
             model_id: model_id.clone(),
-            pose: pose_to_row_major(pose).to_vec(),
+            pose: Some(pose_out(pose)),
             fitness: *fitness,
-            rmse: *rmse,
+            rmse_m: *rmse,
             iterations: *iterations as u64,
             converged: *converged,
             hypotheses: hypotheses
                 .iter()
                 .map(|h| pb::PoseHypothesis {
-                    pose: pose_to_row_major(&h.pose).to_vec(),
+                    pose: Some(pose_out(&h.pose)),
                     score: h.score as u64,
                     votes: h.votes as u64,
                 })
                 .collect(),
-            task_frame: task_frame.map(|t| pb::TaskFrame {
-                origin: t.origin.coords.iter().copied().collect(),
-                rotation_axis: t
-                    .rotation_axis
-                    .map_or_else(Vec::new, |a| a.iter().copied().collect()),
-                force_direction: t.force_direction.iter().copied().collect(),
-            }),
+            task_frame: task_frame.as_ref().map(frame_out),
             scene_points: *scene_points as u64,
-            timings_ms: super::stage_timings(timings),
+            timings: super::stage_timings(timings),
         }
     }
 }

@@ -3,14 +3,15 @@
 //! per-grasp assessments and rejected candidates out.
 
 use grasp_core::Result;
-use grasp_core::math::{Real, Vector, pose_to_row_major};
 use grasp_core::pipeline::RejectedGrasp;
 use grasp_core::task::TaskAssessment;
 use grasp_core::task::TaskFrame;
-use grasp_core::task::{ObjectRegistration, TaskKind, TaskParams, TaskReport, task_frame};
+use grasp_core::task::{
+    ForceAxis, ObjectRegistration, TaskKind, TaskParams, TaskReport, task_frame,
+};
 
-use super::plan::task_kind;
-use crate::fields::point;
+use super::enums::WireEnum;
+use super::geometry::{point_in, point_out, pose_out, vector_in, vector_out};
 use crate::pb;
 
 /// The request's task: `None` is `pick` with no parameters.
@@ -32,33 +33,26 @@ pub fn task(value: Option<pb::Task>) -> Result<(TaskKind, TaskParams)> {
         theta_max_deg,
         tau_min_nm,
         applied_force_n,
-        force_axis: if force_axis.is_empty() {
-            None
-        } else {
-            Some(force_axis.parse()?)
-        },
-        frame: frame.map(|f| frame_in(&f)).transpose()?,
+        force_axis: ForceAxis::from_wire("task.force_axis", force_axis)?,
+        frame: frame.map(frame_in).transpose()?,
     };
-    Ok((task_kind(&kind)?, params))
+    let kind = TaskKind::from_wire("task.kind", kind)?.unwrap_or(TaskKind::Pick);
+    Ok((kind, params))
 }
 
-/// An explicit task frame (cloud frame): origin and force direction of 3 numbers, rotation axis
-/// of 3 or none.
-pub fn frame_in(value: &pb::TaskFrame) -> Result<TaskFrame> {
+/// An explicit task frame (cloud frame): origin, force direction, and a rotation axis or none.
+pub fn frame_in(value: pb::TaskFrame) -> Result<TaskFrame> {
     let pb::TaskFrame {
         origin,
         rotation_axis,
         force_direction,
     } = value;
-    let vector = |field: &str, v: &[Real]| point(field, v).map(|p| Vector::from(p.coords));
     task_frame(
-        point("task.frame.origin", origin)?,
-        vector("task.frame.force_direction", force_direction)?,
-        if rotation_axis.is_empty() {
-            None
-        } else {
-            Some(vector("task.frame.rotation_axis", rotation_axis)?)
-        },
+        point_in("task.frame.origin", origin)?,
+        vector_in("task.frame.force_direction", force_direction)?,
+        rotation_axis
+            .map(|a| vector_in("task.frame.rotation_axis", Some(a)))
+            .transpose()?,
     )
 }
 
@@ -69,9 +63,9 @@ pub fn frame_out(frame: &TaskFrame) -> pb::TaskFrame {
         force_direction,
     } = frame;
     pb::TaskFrame {
-        origin: origin.coords.iter().copied().collect(),
-        rotation_axis: rotation_axis.map_or_else(Vec::new, |a| a.iter().copied().collect()),
-        force_direction: force_direction.iter().copied().collect(),
+        origin: Some(point_out(origin)),
+        rotation_axis: rotation_axis.as_ref().map(|a| vector_out(a)),
+        force_direction: Some(vector_out(force_direction)),
     }
 }
 
@@ -81,7 +75,7 @@ pub fn report_out(
     report: Option<&TaskReport>,
 ) -> (
     Option<pb::PlanTaskFrame>,
-    Vec<Real>,
+    Option<pb::Pose>,
     Option<pb::PlanRegistration>,
     String,
 ) {
@@ -93,12 +87,12 @@ pub fn report_out(
         unresolved,
     }) = report
     else {
-        return (None, Vec::new(), None, String::new());
+        return (None, None, None, String::new());
     };
     let task_frame = match (frame, source) {
         (Some(f), Some(s)) => Some(pb::PlanTaskFrame {
             frame: Some(frame_out(f)),
-            source: s.as_str().to_owned(),
+            source: s.to_wire(),
         }),
         _ => None,
     };
@@ -113,16 +107,16 @@ pub fn report_out(
             part_pose: _,
             part_fitness: _,
         }) => (
-            pose_to_row_major(pose).to_vec(),
+            Some(pose_out(pose)),
             Some(pb::PlanRegistration {
                 model_id: model_id.clone(),
                 fitness: *fitness,
-                rmse: *rmse,
+                rmse_m: *rmse,
                 iterations: *iterations as u64,
                 converged: *converged,
             }),
         ),
-        None => (Vec::new(), None),
+        None => (None, None),
     };
     (
         task_frame,
@@ -151,9 +145,9 @@ pub fn assessment_out(a: &TaskAssessment) -> pb::TaskAssessment {
 pub fn rejected_out(r: &RejectedGrasp) -> pb::RejectedGrasp {
     let RejectedGrasp { grasp, reason } = r;
     pb::RejectedGrasp {
-        pose: pose_to_row_major(&grasp.pose).to_vec(),
-        width: grasp.width,
+        pose: Some(pose_out(&grasp.pose)),
+        width_m: grasp.width,
         score: grasp.score,
-        reason: reason.as_str().to_owned(),
+        reason: reason.to_wire(),
     }
 }

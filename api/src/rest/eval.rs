@@ -15,7 +15,7 @@ use utoipa::ToSchema;
 use super::cloud::Cloud;
 use super::ordered::OrderedMap;
 use super::plan::{Gripper, Plane};
-use crate::{fields, pb};
+use crate::fields;
 
 /// `/evaluate` request: grasps and exactly one of `scene` (known shapes) or `cloud`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -153,6 +153,7 @@ pub struct EvaluateResponse {
 pub struct Verdict {
     pub success: bool,
     /// `ok`, `collision`, `no_contact`, `different_objects` or `no_force_closure`.
+    #[schema(schema_with = super::names::verdict_reason)]
     pub reason: String,
     /// Smallest μ of {0.2, 0.4, …, 1.2} at which force closure holds.
     pub quality_mu: Option<f64>,
@@ -223,6 +224,7 @@ pub struct EvaluatedObject {
     pub label: u32,
     pub name: String,
     /// `box`, `cylinder`, `sphere`, `capsule` or `mesh`.
+    #[schema(schema_with = super::names::shape_kind)]
     pub kind: String,
 }
 
@@ -301,10 +303,7 @@ impl TryFrom<EvaluateRequest> for core::EvaluateRequest {
                 })
             })
             .collect::<Result<_>>()?;
-        fields::override_gripper(
-            &mut request.gripper,
-            gripper.map(pb::GripperOverrides::from),
-        );
+        fields::override_gripper(&mut request.gripper, gripper.map(Into::into));
         if let Some(mu) = friction_threshold {
             request.config.friction_threshold = mu;
         }

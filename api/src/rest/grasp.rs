@@ -58,6 +58,7 @@ pub struct Trajectory {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct TrajectorySegment {
     /// `to_pre_grasp`, `approach` or `close`.
+    #[schema(schema_with = super::names::segment_kind)]
     pub kind: String,
     pub start_s: f64,
     pub end_s: f64,

@@ -6,6 +6,7 @@
 mod cloud;
 mod eval;
 mod grasp;
+pub mod names;
 mod ordered;
 mod plan;
 mod register;

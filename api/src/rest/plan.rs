@@ -12,7 +12,7 @@ use super::grasp::Grasp;
 use super::ordered::OrderedMap;
 use super::robot::Robot;
 use super::task::{PlanRegistration, PlanTaskFrame, RejectedGrasp, Task};
-use crate::{fields, pb};
+use crate::fields;
 
 /// `/plan` request.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -29,6 +29,7 @@ pub struct PlanRequest {
     /// `auto` (default: the network for `pick`, the geometric planner for a functional task),
     /// `network` or `geometric`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = super::names::planner)]
     pub planner: Option<String>,
     /// Points kept by farthest point sampling; default 1024.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -119,7 +120,7 @@ pub struct PlanResponse {
     /// Best first.
     pub grasps: Vec<Grasp>,
     /// Rejected candidates by reason (every reason, zeros included).
-    #[schema(value_type = std::collections::HashMap<String, u64>)]
+    #[schema(schema_with = super::names::rejection_counts)]
     pub rejected: OrderedMap<u64>,
     /// Candidates generated before filtering.
     pub candidates: u64,
@@ -228,14 +229,15 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
         if let Some(s) = seed {
             request.seed = s;
         }
-        fields::override_gripper(
-            &mut request.gripper,
-            gripper.map(pb::GripperOverrides::from),
-        );
+        fields::override_gripper(&mut request.gripper, gripper.map(Into::into));
         request.obstacles = obstacles
             .iter()
             .enumerate()
-            .map(|(i, Obstacle { pose, size })| fields::obstacle(i, pose, size))
+            .map(|(i, Obstacle { pose, size })| {
+                let pose = fields::pose(&format!("obstacles[{i}].pose"), pose)?;
+                let size = fields::point(&format!("obstacles[{i}].size"), size)?;
+                fields::obstacle(i, pose, size.coords)
+            })
             .collect::<Result<_>>()?;
         if let Some(Workspace { min, max }) = workspace {
             request.workspace = Some(fields::aabb(&min, &max)?);

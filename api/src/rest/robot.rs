@@ -45,7 +45,9 @@ impl TryFrom<Robot> for core::RobotRequest {
             trajectory_rate_hz,
         } = value;
         fields::robot(fields::RobotFields {
-            camera_to_base: camera_to_base.as_deref(),
+            camera_to_base: camera_to_base
+                .map(|m| fields::pose("robot.camera_to_base", &m))
+                .transpose()?,
             joint_state: joint_state.as_deref(),
             tcp_offset,
             return_trajectory: return_trajectory.unwrap_or(false),

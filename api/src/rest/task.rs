@@ -14,6 +14,7 @@ use utoipa::ToSchema;
 pub struct Task {
     /// `pick`, `door_handle`, `kettle_handle`, `drawer_pull` or `custom`; `door`, `kettle` and
     /// `drawer` name the functional kinds too.
+    #[schema(schema_with = super::names::task_kind)]
     pub kind: String,
     /// The object model registered for the task frame and part labels (`door_lever`,
     /// `drawer_pull`, `kettle`, or the task names); default: the kind's (custom: none).
@@ -33,6 +34,7 @@ pub struct Task {
     /// The gripper axis carrying the force: `closing`, `pads` or `retract`; default the kind's
     /// (door_handle closing, kettle_handle pads, drawer_pull retract); custom needs one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = super::names::force_axis)]
     pub force_axis: Option<String>,
     /// An explicit task frame in the cloud's frame; registration is skipped when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -98,6 +100,7 @@ pub struct PlanTaskFrame {
     #[schema(min_items = 3, max_items = 3)]
     pub rotation_axis: Option<[f64; 3]>,
     /// `registration` (the registered model's frame) or `request` (the request's `frame`).
+    #[schema(schema_with = super::names::frame_source)]
     pub source: String,
 }
 
@@ -134,5 +137,6 @@ pub struct RejectedGrasp {
     pub width: f64,
     pub score: f64,
     /// One of the keys of `rejected`.
+    #[schema(schema_with = super::names::reject_reason)]
     pub reason: String,
 }

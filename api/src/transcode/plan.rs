@@ -1,12 +1,14 @@
 //! `Plan`'s gRPC response in `/plan`'s REST shape (grasp-cli prints both transports alike).
 
-use std::collections::HashMap;
-
+use grasp_core::math::quaternion_wxyz;
 use grasp_core::pipeline::RejectReason;
+use grasp_core::robot::SegmentKind;
+use grasp_core::task::FrameSource;
 use grasp_core::{Error, Result};
 
-use super::{array, optional_array, stage_timings};
+use super::{array, point, pose, pose_matrix, stage_timings, vector};
 use crate::pb;
+use crate::proto::enums::WireEnum;
 use crate::rest::{
     CloudStats, Grasp, GraspTask, Model, OrderedMap, PlanRegistration, PlanResponse, PlanTaskFrame,
     Plane, RejectedGrasp, Trajectory, TrajectorySegment,
@@ -29,9 +31,23 @@ same_fields! {
     pb::ModelInfo => Model,
 }
 
-same_fields! {
-    { model_id, fitness, rmse, iterations, converged }
-    pb::PlanRegistration => PlanRegistration,
+impl From<pb::PlanRegistration> for PlanRegistration {
+    fn from(value: pb::PlanRegistration) -> Self {
+        let pb::PlanRegistration {
+            model_id,
+            fitness,
+            rmse_m,
+            iterations,
+            converged,
+        } = value;
+        PlanRegistration {
+            model_id,
+            fitness,
+            rmse: rmse_m,
+            iterations,
+            converged,
+        }
+    }
 }
 
 same_fields! {
@@ -39,9 +55,27 @@ same_fields! {
     pb::TaskAssessment => GraspTask,
 }
 
-same_fields! {
-    { kind, start_s, end_s, first_sample, last_sample }
-    pb::TrajectorySegment => TrajectorySegment,
+impl TryFrom<pb::TrajectorySegment> for TrajectorySegment {
+    type Error = Error;
+
+    fn try_from(value: pb::TrajectorySegment) -> Result<Self> {
+        let pb::TrajectorySegment {
+            kind,
+            start_s,
+            end_s,
+            first_sample,
+            last_sample,
+        } = value;
+        Ok(TrajectorySegment {
+            kind: SegmentKind::from_response("trajectory.segments.kind", kind)?
+                .as_str()
+                .to_owned(),
+            start_s,
+            end_s,
+            first_sample,
+            last_sample,
+        })
+    }
 }
 
 impl TryFrom<pb::PlanResponse> for PlanResponse {
@@ -54,7 +88,7 @@ impl TryFrom<pb::PlanResponse> for PlanResponse {
             candidates,
             cloud,
             table,
-            timings_ms,
+            timings,
             model,
             task_frame,
             object_pose,
@@ -67,14 +101,16 @@ impl TryFrom<pb::PlanResponse> for PlanResponse {
                 .into_iter()
                 .map(Grasp::try_from)
                 .collect::<Result<_>>()?,
-            rejected: in_reason_order(rejected),
+            rejected: in_reason_order(rejected)?,
             candidates,
             cloud: CloudStats::from(cloud.unwrap_or_default()),
             table: table.map(Plane::try_from).transpose()?,
-            timings_ms: stage_timings(timings_ms),
+            timings_ms: stage_timings(timings),
             model: Model::from(model.unwrap_or_default()),
             task_frame: task_frame.map(PlanTaskFrame::try_from).transpose()?,
-            object_pose: optional_array("object_pose", object_pose)?,
+            object_pose: object_pose
+                .map(|p| pose_matrix("object_pose", Some(p)))
+                .transpose()?,
             registration: registration.map(PlanRegistration::from),
             no_task_frame_reason: (!no_task_frame_reason.is_empty())
                 .then_some(no_task_frame_reason),
@@ -86,18 +122,25 @@ impl TryFrom<pb::PlanResponse> for PlanResponse {
     }
 }
 
-/// The rejection counts in the core's reason order ([`RejectReason::ALL`], as `/plan` lists
-/// them); names this build does not know come last, by name.
-fn in_reason_order(counts: HashMap<String, u64>) -> OrderedMap<u64> {
-    let rank = |name: &str| {
-        RejectReason::ALL
-            .iter()
-            .position(|r| r.as_str() == name)
-            .unwrap_or(usize::MAX)
-    };
-    let mut entries: Vec<(String, u64)> = counts.into_iter().collect();
-    entries.sort_by(|a, b| rank(&a.0).cmp(&rank(&b.0)).then_with(|| a.0.cmp(&b.0)));
-    OrderedMap(entries)
+/// The rejection counts by name in the core's reason order ([`RejectReason::ALL`], as `/plan`
+/// lists them), whatever order the message carried them in.
+fn in_reason_order(counts: Vec<pb::RejectionCount>) -> Result<OrderedMap<u64>> {
+    let mut entries = counts
+        .into_iter()
+        .map(|pb::RejectionCount { reason, count }| {
+            Ok((
+                RejectReason::from_response("rejected.reason", reason)?,
+                count,
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    entries.sort_by_key(|(reason, _)| *reason);
+    Ok(OrderedMap(
+        entries
+            .into_iter()
+            .map(|(reason, count)| (reason.as_str().to_owned(), count))
+            .collect(),
+    ))
 }
 
 impl TryFrom<pb::Grasp> for Grasp {
@@ -105,13 +148,11 @@ impl TryFrom<pb::Grasp> for Grasp {
 
     fn try_from(value: pb::Grasp) -> Result<Self> {
         let pb::Grasp {
-            pose,
-            position,
-            orientation_wxyz,
-            width,
+            pose: pose_message,
+            width_m,
             score,
             base_point,
-            joints,
+            joints_rad,
             energy_j,
             duration_s,
             peak_torque_nm,
@@ -119,15 +160,18 @@ impl TryFrom<pb::Grasp> for Grasp {
             task,
         } = value;
         // An empty joint list: no robot check ran, so the robot fields are absent too.
-        let robot = !joints.is_empty();
+        let robot = !joints_rad.is_empty();
+        let tcp = pose("grasps.pose", pose_message)?;
         Ok(Grasp {
-            pose: array("grasp pose", pose)?,
-            position: array("grasp position", position)?,
-            orientation_wxyz: array("grasp orientation_wxyz", orientation_wxyz)?,
-            width,
+            pose: grasp_core::math::pose_to_row_major(&tcp),
+            position: tcp.translation.vector.into(),
+            orientation_wxyz: quaternion_wxyz(&tcp.rotation),
+            width: width_m,
             score,
-            base_point: array("grasp base_point", base_point)?,
-            joints: robot.then(|| array("grasp joints", joints)).transpose()?,
+            base_point: point("grasps.base_point", base_point)?,
+            joints: robot
+                .then(|| array("grasp joints", joints_rad))
+                .transpose()?,
             energy_j: robot.then_some(energy_j),
             duration_s: robot.then_some(duration_s),
             peak_torque_nm: robot
@@ -146,8 +190,8 @@ impl TryFrom<pb::Trajectory> for Trajectory {
         let pb::Trajectory {
             sample_rate_hz,
             times_s,
-            positions,
-            velocities,
+            positions_rad,
+            velocities_rad_per_s,
             segments,
         } = value;
         let rows = |field: &str, flat: Vec<f64>| -> Result<Vec<[f64; 6]>> {
@@ -168,10 +212,13 @@ impl TryFrom<pb::Trajectory> for Trajectory {
         };
         Ok(Trajectory {
             sample_rate_hz,
-            positions: rows("positions", positions)?,
-            velocities: rows("velocities", velocities)?,
+            positions: rows("positions_rad", positions_rad)?,
+            velocities: rows("velocities_rad_per_s", velocities_rad_per_s)?,
             times_s,
-            segments: segments.into_iter().map(TrajectorySegment::from).collect(),
+            segments: segments
+                .into_iter()
+                .map(TrajectorySegment::try_from)
+                .collect::<Result<_>>()?,
         })
     }
 }
@@ -187,10 +234,14 @@ impl TryFrom<pb::PlanTaskFrame> for PlanTaskFrame {
             force_direction,
         } = frame.ok_or_else(|| Error::invalid("response task_frame.frame", "is missing"))?;
         Ok(PlanTaskFrame {
-            origin: array("task_frame.origin", origin)?,
-            force_direction: array("task_frame.force_direction", force_direction)?,
-            rotation_axis: optional_array("task_frame.rotation_axis", rotation_axis)?,
-            source,
+            origin: point("task_frame.origin", origin)?,
+            force_direction: vector("task_frame.force_direction", force_direction)?,
+            rotation_axis: rotation_axis
+                .map(|a| vector("task_frame.rotation_axis", Some(a)))
+                .transpose()?,
+            source: FrameSource::from_response("task_frame.source", source)?
+                .as_str()
+                .to_owned(),
         })
     }
 }
@@ -201,15 +252,17 @@ impl TryFrom<pb::RejectedGrasp> for RejectedGrasp {
     fn try_from(value: pb::RejectedGrasp) -> Result<Self> {
         let pb::RejectedGrasp {
             pose,
-            width,
+            width_m,
             score,
             reason,
         } = value;
         Ok(RejectedGrasp {
-            pose: array("rejected_grasps.pose", pose)?,
-            width,
+            pose: pose_matrix("rejected_grasps.pose", pose)?,
+            width: width_m,
             score,
-            reason,
+            reason: RejectReason::from_response("rejected_grasps.reason", reason)?
+                .as_str()
+                .to_owned(),
         })
     }
 }
@@ -220,18 +273,33 @@ mod tests {
 
     #[test]
     fn rejections_come_in_the_core_reason_order() {
-        let counts: HashMap<String, u64> = RejectReason::ALL
+        let counts = RejectReason::ALL
             .iter()
             .rev()
-            .map(|r| (r.as_str().to_owned(), 1))
-            .chain([("zz_unknown".to_owned(), 2)])
+            .map(|r| pb::RejectionCount {
+                reason: r.to_wire(),
+                count: 1,
+            })
             .collect();
-        let names: Vec<String> = in_reason_order(counts).0.into_iter().map(|e| e.0).collect();
-        let mut want: Vec<String> = RejectReason::ALL
+        let names: Vec<String> = in_reason_order(counts)
+            .unwrap()
+            .0
+            .into_iter()
+            .map(|e| e.0)
+            .collect();
+        let want: Vec<String> = RejectReason::ALL
             .iter()
             .map(|r| r.as_str().to_owned())
             .collect();
-        want.push("zz_unknown".to_owned());
         assert_eq!(names, want);
+    }
+
+    #[test]
+    fn an_unspecified_reason_is_the_sender_s_error() {
+        let counts = vec![pb::RejectionCount {
+            reason: 0,
+            count: 1,
+        }];
+        assert!(in_reason_order(counts).is_err());
     }
 }

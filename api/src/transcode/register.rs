@@ -2,13 +2,21 @@
 
 use grasp_core::{Error, Result};
 
-use super::{array, optional_array, stage_timings};
+use super::{point, pose_matrix, stage_timings, vector};
 use crate::pb;
 use crate::rest::{Hypothesis, RegisterResponse, TaskFrame};
 
-same_fields! {
-    { pose, score, votes }
-    pb::PoseHypothesis => Hypothesis,
+impl TryFrom<pb::PoseHypothesis> for Hypothesis {
+    type Error = Error;
+
+    fn try_from(value: pb::PoseHypothesis) -> Result<Self> {
+        let pb::PoseHypothesis { pose, score, votes } = value;
+        Ok(Hypothesis {
+            pose: pose_matrix("hypotheses.pose", pose)?.to_vec(),
+            score,
+            votes,
+        })
+    }
 }
 
 impl TryFrom<pb::TaskFrame> for TaskFrame {
@@ -21,9 +29,11 @@ impl TryFrom<pb::TaskFrame> for TaskFrame {
             force_direction,
         } = value;
         Ok(TaskFrame {
-            origin: array("task_frame.origin", origin)?,
-            rotation_axis: optional_array("task_frame.rotation_axis", rotation_axis)?,
-            force_direction: array("task_frame.force_direction", force_direction)?,
+            origin: point("task_frame.origin", origin)?,
+            rotation_axis: rotation_axis
+                .map(|a| vector("task_frame.rotation_axis", Some(a)))
+                .transpose()?,
+            force_direction: vector("task_frame.force_direction", force_direction)?,
         })
     }
 }
@@ -36,25 +46,28 @@ impl TryFrom<pb::RegisterResponse> for RegisterResponse {
             model_id,
             pose,
             fitness,
-            rmse,
+            rmse_m,
             iterations,
             converged,
             hypotheses,
             task_frame,
             scene_points,
-            timings_ms,
+            timings,
         } = value;
         Ok(RegisterResponse {
             model_id,
-            pose,
+            pose: pose_matrix("pose", pose)?.to_vec(),
             fitness,
-            rmse,
+            rmse: rmse_m,
             iterations,
             converged,
-            hypotheses: hypotheses.into_iter().map(Hypothesis::from).collect(),
+            hypotheses: hypotheses
+                .into_iter()
+                .map(Hypothesis::try_from)
+                .collect::<Result<_>>()?,
             task_frame: task_frame.map(TaskFrame::try_from).transpose()?,
             scene_points,
-            timings_ms: stage_timings(timings_ms),
+            timings_ms: stage_timings(timings),
         })
     }
 }

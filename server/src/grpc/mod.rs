@@ -136,7 +136,10 @@ where
         .metrics()
         .observe("grpc", route, &format!("{code:?}"), seconds);
     span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
-    let mut response = result.map(Response::new).map_err(Status::from);
+    // The core names fields as REST does; a gRPC caller reads grasp.v1's names.
+    let mut response = result
+        .map(Response::new)
+        .map_err(|e| Status::from(e.rename_field(grasp_api::proto::proto_field_path)));
     if let Ok(value) = id.parse() {
         match &mut response {
             Ok(r) => r.metadata_mut().insert(REQUEST_ID_HEADER, value),
