@@ -446,6 +446,11 @@ components:
             type: number
             format: double
           description: Outward unit surface normal at the point (it faces the pad).
+        normal_assumed:
+          type: boolean
+          description: |-
+            A planned grasp's contact on a surface facing away from the camera: only the object's
+            silhouette was seen there, and the normal is the pad's axis, not a measured one.
         object:
           type:
           - integer
@@ -847,6 +852,9 @@ components:
       - width
       - score
       - base_point
+      - id
+      - pre_grasp_approach
+      - post_grasp_retreat
       properties:
         base_point:
           type: array
@@ -856,6 +864,13 @@ components:
           description: Center of the palm face (the paper's grasp base point).
           maxItems: 3
           minItems: 3
+        contacts:
+          type: array
+          items:
+            $ref: '#/components/schemas/Contact'
+          description: |-
+            What the left (x = −w/2) and right pad touch in the cloud; absent when no contact was
+            computed.
         duration_s:
           type:
           - number
@@ -868,6 +883,11 @@ components:
           - 'null'
           format: double
           description: Energy of eq. 3.2 over start → pre-grasp → grasp → close (J).
+        id:
+          type: integer
+          format: int32
+          description: 'Stable within the response: the grasp''s rank, 0 for the best.'
+          minimum: 0
         joints:
           type:
           - array
@@ -903,6 +923,18 @@ components:
           description: TCP pose in the cloud's frame, 16 row-major numbers (+z approach, +x closing).
           maxItems: 16
           minItems: 16
+        pose_in_base:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: |-
+            The TCP pose in the robot base frame (`base_frame_id`), 16 row-major numbers; absent when
+            no robot check ran.
+          maxItems: 16
+          minItems: 16
         position:
           type: array
           items:
@@ -910,6 +942,14 @@ components:
             format: double
           maxItems: 3
           minItems: 3
+        post_grasp_retreat:
+          $ref: '#/components/schemas/GripperTranslation'
+          description: |-
+            After closing: along the task's force direction for a functional task, up (away from the
+            table) for a pick.
+        pre_grasp_approach:
+          $ref: '#/components/schemas/GripperTranslation'
+          description: From the pre-grasp (the robot check plans through it) along the gripper's +z.
         score:
           type: number
           format: double
@@ -1015,6 +1055,29 @@ components:
           - 'null'
           format: double
       additionalProperties: false
+    GripperTranslation:
+      type: object
+      description: |-
+        A straight gripper motion (moveit_msgs/GripperTranslation): along `direction` (unit, in the
+        cloud's frame) for `desired_distance_m`, and never less than `min_distance_m`.
+      required:
+      - direction
+      - desired_distance_m
+      - min_distance_m
+      properties:
+        desired_distance_m:
+          type: number
+          format: double
+        direction:
+          type: array
+          items:
+            type: number
+            format: double
+          maxItems: 3
+          minItems: 3
+        min_distance_m:
+          type: number
+          format: double
     GroundTruthGrasp:
       type: object
       required:
@@ -1042,6 +1105,18 @@ components:
         width:
           type: number
           format: double
+      additionalProperties: false
+    Header:
+      type: object
+      description: Where and when the cloud was taken; the grasp poses are in this frame.
+      properties:
+        frame_id:
+          type: string
+          description: The cloud's frame, e.g. the camera's optical frame; at most 256 bytes.
+        stamp:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Stamp'
       additionalProperties: false
     Hypothesis:
       type: object
@@ -1175,6 +1250,11 @@ components:
           oneOf:
           - type: 'null'
           - $ref: '#/components/schemas/Gripper'
+        header:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Header'
+            description: The cloud's frame and time, echoed in the response.
         max_grasps:
           type:
           - integer
@@ -1262,6 +1342,11 @@ components:
       - timings_ms
       - model
       properties:
+        base_frame_id:
+          type:
+          - string
+          - 'null'
+          description: The frame of the grasps' `pose_in_base`; absent when no robot check ran.
         candidates:
           type: integer
           format: int64
@@ -1274,6 +1359,11 @@ components:
           items:
             $ref: '#/components/schemas/Grasp'
           description: Best first.
+        header:
+          oneOf:
+          - type: 'null'
+          - $ref: '#/components/schemas/Header'
+            description: The request's header, echoed (the grasp poses are in its frame); absent when it had none.
         model:
           $ref: '#/components/schemas/Model'
         no_task_frame_reason:
@@ -1689,6 +1779,13 @@ components:
       type: object
       description: The UR5 every returned grasp must be reachable by (DESIGN.md §3); omitted fields keep defaults.
       properties:
+        base_frame_id:
+          type:
+          - string
+          - 'null'
+          description: |-
+            The name of the frame `camera_to_base` maps into; default `base_link`
+            (ur_description's).
         camera_to_base:
           type:
           - array
@@ -1701,6 +1798,14 @@ components:
             camera 0.75 m above (0.45, 0) looking straight down.
           maxItems: 16
           minItems: 16
+        enabled:
+          type:
+          - boolean
+          - 'null'
+          description: |-
+            Check the robot at all; default true. False: no reachability filter, and no joints,
+            energy, trajectory or `pose_in_base` on the grasps (a cell whose own planner moves the
+            arm).
         joint_state:
           type:
           - array
@@ -1817,6 +1922,23 @@ components:
                 type: number
                 format: double
       description: Dimensions in meters; cylinder and capsule axes run along the object's local y axis.
+    Stamp:
+      type: object
+      description: 'A time as ROS 2''s builtin_interfaces/Time: seconds and nanoseconds since the epoch.'
+      required:
+      - sec
+      - nanosec
+      properties:
+        nanosec:
+          type: integer
+          format: int32
+          description: In [0, 999999999].
+          maximum: 999999999
+          minimum: 0
+        sec:
+          type: integer
+          format: int64
+      additionalProperties: false
     Status:
       type: object
       description: '`/healthz` and `/readyz` when all is well.'

@@ -126,13 +126,16 @@ pub fn obstacle(index: usize, pose: Pose, size: Vector) -> Result<OrientedBox> {
 }
 
 /// The request's robot fields as both transports carry them (unset = `None` / `false`).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct RobotFields<'a> {
     pub camera_to_base: Option<Pose>,
     pub joint_state: Option<&'a [Real]>,
     pub tcp_offset: Option<Real>,
     pub return_trajectory: bool,
     pub trajectory_rate_hz: Option<Real>,
+    pub enabled: Option<bool>,
+    /// Empty or unset keeps `base_link`.
+    pub base_frame_id: Option<String>,
 }
 
 /// The request's robot from its optional wire fields (unset keeps the default); range
@@ -144,8 +147,16 @@ pub fn robot(fields: RobotFields<'_>) -> Result<core::RobotRequest> {
         tcp_offset,
         return_trajectory,
         trajectory_rate_hz,
+        enabled,
+        base_frame_id,
     } = fields;
     let mut robot = core::RobotRequest::default();
+    if let Some(on) = enabled {
+        robot.enabled = on;
+    }
+    if let Some(name) = base_frame_id.filter(|n| !n.is_empty()) {
+        robot.base_frame_id = name;
+    }
     if let Some(pose) = camera_to_base {
         robot.camera_to_base = pose;
     }

@@ -118,6 +118,19 @@ mod tests {
                 peak_torque_nm: Some([1.0; 6]),
                 trajectory: None,
                 task: None,
+                id: 0,
+                pose_in_base: None,
+                pre_grasp_approach: dto::GripperTranslation {
+                    direction: [0.0, 0.0, 1.0],
+                    desired_distance_m: 0.1,
+                    min_distance_m: 0.045,
+                },
+                post_grasp_retreat: dto::GripperTranslation {
+                    direction: [0.0, 0.0, -1.0],
+                    desired_distance_m: 0.1,
+                    min_distance_m: 0.045,
+                },
+                contacts: Vec::new(),
             }],
             rejected: OrderedMap(vec![
                 ("too_wide".into(), 2),
@@ -146,6 +159,8 @@ mod tests {
             registration: None,
             no_task_frame_reason: None,
             rejected_grasps: Vec::new(),
+            header: None,
+            base_frame_id: None,
         };
         let text = table(&r);
         assert!(

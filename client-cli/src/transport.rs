@@ -98,6 +98,7 @@ pub fn cloud_dto(cloud: CloudFile) -> dto::Cloud {
 async fn plan_rest(url: &str, args: &PlanArgs, cloud: CloudFile) -> Result<dto::PlanResponse> {
     let request = dto::PlanRequest {
         cloud: cloud_dto(cloud),
+        header: None,
         task: args.task.clone().map(|kind| dto::Task {
             kind,
             model_id: None,

@@ -362,6 +362,7 @@ impl From<&Verdict> for pb::Verdict {
                         point: Some(point_out(point)),
                         normal: Some(vector_out(normal)),
                         object: *object,
+                        normal_assumed: false,
                     },
                 )
                 .collect(),

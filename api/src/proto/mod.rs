@@ -13,7 +13,7 @@ pub mod task;
 
 use grasp_core::geometry::Plane;
 use grasp_core::gripper::{GripperGeometry, GripperOverrides};
-use grasp_core::pipeline::Timings;
+use grasp_core::pipeline::{Header, Stamp, Timings};
 use grasp_core::{Error, Result};
 
 use self::geometry::vector_in;
@@ -28,6 +28,36 @@ fn stage_timings(timings: &Timings) -> Vec<pb::StageTiming> {
             duration_ms: ms,
         })
         .collect()
+}
+
+/// A request's header: its stamp's nanoseconds in [0, 10⁹).
+pub fn header_in(value: pb::Header) -> Result<Header> {
+    let pb::Header { frame_id, stamp } = value;
+    let stamp = stamp
+        .map(|prost_types::Timestamp { seconds, nanos }| {
+            let nanos = u32::try_from(nanos).map_err(|_| {
+                Error::invalid(
+                    "header.stamp",
+                    format!("nanos must be in [0, 999999999], got {nanos}"),
+                )
+            })?;
+            Stamp::new("header.stamp", seconds, nanos)
+        })
+        .transpose()?;
+    Ok(Header { frame_id, stamp })
+}
+
+/// The echoed header; unset when the request had none.
+pub fn header_out(header: &Header) -> Option<pb::Header> {
+    let Header { frame_id, stamp } = header;
+    (*header != Header::default()).then(|| pb::Header {
+        frame_id: frame_id.clone(),
+        stamp: stamp.map(|Stamp { sec, nanosec }| prost_types::Timestamp {
+            seconds: sec,
+            // Below 10⁹ by construction, so it fits.
+            nanos: i32::try_from(nanosec).unwrap_or(i32::MAX),
+        }),
+    })
 }
 
 /// A request's plane n·p + offset_m = 0 (`field` names it); range checks are [`Plane::new`]'s.

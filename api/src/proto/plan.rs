@@ -8,7 +8,9 @@ use grasp_core::robot::{SampledSegment, SampledTrajectory};
 use grasp_core::{Error, Result};
 
 use super::enums::WireEnum;
-use super::geometry::{optional_pose_in, point_in, point_out, pose_in, pose_out, vector_in};
+use super::geometry::{
+    optional_pose_in, point_in, point_out, pose_in, pose_out, vector_in, vector_out,
+};
 use super::{plane_in, plane_out};
 use crate::fields::{RobotFields, obstacle, override_gripper, robot};
 use crate::pb;
@@ -33,9 +35,13 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             robot: robot_request,
             prefer_low_energy,
             return_rejected,
+            header,
         } = value;
         let cloud = cloud.ok_or_else(|| Error::invalid("cloud", "is required"))?;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
+        if let Some(h) = header {
+            request.header = super::header_in(h)?;
+        }
         (request.task, request.task_params) = super::task::task(task)?;
         if let Some(n) = max_grasps {
             request.max_grasps = n as usize;
@@ -76,6 +82,8 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
             tcp_offset_m,
             return_trajectory,
             trajectory_rate_hz,
+            enabled,
+            base_frame_id,
         }) = robot_request
         {
             request.robot = robot(RobotFields {
@@ -84,6 +92,8 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
                 tcp_offset: tcp_offset_m,
                 return_trajectory,
                 trajectory_rate_hz,
+                enabled,
+                base_frame_id: Some(base_frame_id),
             })?;
         }
         request.prefer_low_energy = prefer_low_energy;
@@ -95,6 +105,8 @@ impl TryFrom<pb::PlanRequest> for core::PlanRequest {
 impl From<&core::PlanResponse> for pb::PlanResponse {
     fn from(value: &core::PlanResponse) -> Self {
         let core::PlanResponse {
+            header,
+            base_frame_id,
             grasps,
             rejected,
             candidates,
@@ -108,7 +120,7 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
         let (task_frame, object_pose, registration, no_task_frame_reason) =
             super::task::report_out(task.as_ref());
         pb::PlanResponse {
-            grasps: grasps.iter().map(pb::Grasp::from).collect(),
+            grasps: grasps.iter().enumerate().map(grasp_out).collect(),
             rejected: RejectReason::ALL
                 .iter()
                 .map(|r| pb::RejectionCount {
@@ -129,6 +141,8 @@ impl From<&core::PlanResponse> for pb::PlanResponse {
                 .iter()
                 .map(super::task::rejected_out)
                 .collect(),
+            header: super::header_out(header),
+            base_frame_id: base_frame_id.clone().unwrap_or_default(),
         }
     }
 }
@@ -193,43 +207,75 @@ impl From<&SampledSegment> for pb::TrajectorySegment {
     }
 }
 
-impl From<&core::PlannedGrasp> for pb::Grasp {
-    fn from(value: &core::PlannedGrasp) -> Self {
-        let core::PlannedGrasp {
-            grasp,
-            base_point,
-            robot,
-            task,
-        } = value;
-        let grasp_core::grasp::Grasp { pose, width, score } = grasp;
-        let (joints, energy_j, duration_s, peak_torque_nm, trajectory) = match robot {
-            Some(core::RobotPlan {
-                joints,
-                energy_j,
-                duration_s,
-                peak_torque_nm,
-                trajectory,
-            }) => (
-                joints.to_vec(),
-                *energy_j,
-                *duration_s,
-                peak_torque_nm.to_vec(),
-                trajectory.as_ref().map(pb::Trajectory::from),
-            ),
-            None => (Vec::new(), 0.0, 0.0, Vec::new(), None),
-        };
-        pb::Grasp {
-            pose: Some(pose_out(pose)),
-            width_m: *width,
-            score: *score,
-            base_point: Some(point_out(base_point)),
-            joints_rad: joints,
+/// The grasp ranked `rank` (0 the best), its rank its id.
+fn grasp_out((rank, value): (usize, &core::PlannedGrasp)) -> pb::Grasp {
+    let core::PlannedGrasp {
+        grasp,
+        base_point,
+        robot,
+        task,
+        approach,
+        retreat,
+        contacts,
+    } = value;
+    let grasp_core::grasp::Grasp { pose, width, score } = grasp;
+    let (pose_in_base, joints, energy_j, duration_s, peak_torque_nm, trajectory) = match robot {
+        Some(core::RobotPlan {
+            tcp_in_base,
+            joints,
             energy_j,
             duration_s,
             peak_torque_nm,
             trajectory,
-            task: task.as_ref().map(super::task::assessment_out),
-        }
+        }) => (
+            Some(pose_out(tcp_in_base)),
+            joints.to_vec(),
+            *energy_j,
+            *duration_s,
+            peak_torque_nm.to_vec(),
+            trajectory.as_ref().map(pb::Trajectory::from),
+        ),
+        None => (None, Vec::new(), 0.0, 0.0, Vec::new(), None),
+    };
+    pb::Grasp {
+        pose: Some(pose_out(pose)),
+        width_m: *width,
+        score: *score,
+        base_point: Some(point_out(base_point)),
+        joints_rad: joints,
+        energy_j,
+        duration_s,
+        peak_torque_nm,
+        trajectory,
+        task: task.as_ref().map(super::task::assessment_out),
+        // Counts above u32::MAX cannot pass the core's max_grasps limit.
+        id: u32::try_from(rank).unwrap_or(u32::MAX),
+        pose_in_base,
+        pre_grasp_approach: Some(translation_out(approach)),
+        post_grasp_retreat: Some(translation_out(retreat)),
+        contacts: contacts
+            .iter()
+            .flatten()
+            .map(|c| pb::Contact {
+                point: Some(point_out(&c.point)),
+                normal: Some(vector_out(&c.normal)),
+                object: None,
+                normal_assumed: !c.observed,
+            })
+            .collect(),
+    }
+}
+
+fn translation_out(t: &core::GripperTranslation) -> pb::GripperTranslation {
+    let core::GripperTranslation {
+        direction,
+        desired_distance,
+        min_distance,
+    } = t;
+    pb::GripperTranslation {
+        direction: Some(vector_out(direction)),
+        desired_distance_m: *desired_distance,
+        min_distance_m: *min_distance,
     }
 }
 

@@ -19,6 +19,7 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
     fn from(value: &core::PlanRequest) -> Self {
         let core::PlanRequest {
             cloud,
+            header,
             task,
             task_params,
             max_grasps,
@@ -46,6 +47,8 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
             frame,
         } = task_params;
         let core::RobotRequest {
+            enabled,
+            base_frame_id,
             camera_to_base,
             joint_state,
             tcp_offset,
@@ -91,9 +94,12 @@ impl From<&core::PlanRequest> for pb::PlanRequest {
                 tcp_offset_m: *tcp_offset,
                 return_trajectory: trajectory_rate_hz.is_some(),
                 trajectory_rate_hz: *trajectory_rate_hz,
+                enabled: Some(*enabled),
+                base_frame_id: base_frame_id.clone(),
             }),
             prefer_low_energy: *prefer_low_energy,
             return_rejected: *return_rejected,
+            header: super::header_out(header),
         }
     }
 }
@@ -168,8 +174,14 @@ mod tests {
         request.robot.joint_state = [0.1, -1.0, 1.0, -1.5, -1.5, 0.0];
         request.robot.tcp_offset = Some(0.2);
         request.robot.trajectory_rate_hz = Some(50.0);
+        request.robot.enabled = false;
+        request.robot.base_frame_id = "world".into();
         request.prefer_low_energy = true;
         request.return_rejected = true;
+        request.header = core::Header {
+            frame_id: "camera_color_optical_frame".into(),
+            stamp: Some(core::Stamp::new("stamp", 1_700_000_000, 999_999_999).unwrap()),
+        };
         let mut back = round_trip(&request);
         assert_same_pose(&back.robot.camera_to_base, &camera);
         back.robot.camera_to_base = camera;

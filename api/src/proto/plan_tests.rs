@@ -1,7 +1,7 @@
 use grasp_core::ErrorKind;
 use grasp_core::geometry::OrientedBox;
 use grasp_core::grasp::Grasp;
-use grasp_core::math::{Point, Pose, Real, Rotation, Vector, na};
+use grasp_core::math::{Point, Pose, Real, Rotation, UnitVector, Vector, na};
 use grasp_core::task::{FunctionalKind, TaskKind};
 use proptest::prelude::*;
 
@@ -93,6 +93,31 @@ fn missing_cloud_and_ragged_points_are_invalid() {
     let mut p = request();
     p.cloud = cloud(vec![1.0; 7]);
     assert!(err(p).contains("7 numbers"));
+}
+
+#[test]
+fn a_stamp_past_a_second_of_nanoseconds_is_refused() {
+    let mut p = request();
+    p.header = Some(pb::Header {
+        frame_id: "cam".into(),
+        stamp: Some(prost_types::Timestamp {
+            seconds: 1,
+            nanos: -1,
+        }),
+    });
+    assert!(err(p.clone()).contains("header.stamp"));
+    p.header.as_mut().unwrap().stamp = Some(prost_types::Timestamp {
+        seconds: 1,
+        nanos: 1_000_000_000,
+    });
+    assert!(err(p.clone()).contains("header.stamp"));
+    p.header.as_mut().unwrap().stamp = Some(prost_types::Timestamp {
+        seconds: 1,
+        nanos: 7,
+    });
+    let r = core::PlanRequest::try_from(p).unwrap();
+    assert_eq!(r.header.frame_id, "cam");
+    assert_eq!(r.header.stamp.map(|s| s.nanosec), Some(7));
 }
 
 #[test]
@@ -241,11 +266,19 @@ fn planned(pose: Pose) -> core::PlannedGrasp {
         width: 0.04,
         score: 0.9,
     };
+    let translation = core::GripperTranslation {
+        direction: UnitVector::new_normalize(grasp.approach()),
+        desired_distance: 0.1,
+        min_distance: 0.045,
+    };
     core::PlannedGrasp {
         base_point: grasp.base_point(&Default::default()),
         grasp,
         robot: None,
         task: None,
+        approach: translation,
+        retreat: translation,
+        contacts: None,
     }
 }
 
@@ -261,7 +294,7 @@ proptest! {
             na::Translation3::new(t[0], t[1], t[2]),
             Rotation::from_euler_angles(e[0], e[1], e[2]),
         );
-        let g = pb::Grasp::from(&planned(pose));
+        let g = grasp_out((0, &planned(pose)));
         let back = geometry::pose_in("pose", g.pose).unwrap();
         prop_assert!((back.to_homogeneous() - pose.to_homogeneous()).abs().max() < 1e-12);
         let wire = g.pose.unwrap();
@@ -295,8 +328,29 @@ fn response_lists_every_reason_and_keeps_stage_order() {
         },
         task: None,
         rejected_grasps: Vec::new(),
+        header: core::Header {
+            frame_id: "camera_depth_optical_frame".into(),
+            stamp: Some(core::Stamp::new("stamp", 1_700_000_000, 5).unwrap()),
+        },
+        base_frame_id: Some("base_link".into()),
     };
     let p = pb::PlanResponse::from(&r);
+    let header = p.header.clone().expect("the echoed header");
+    assert_eq!(header.frame_id, "camera_depth_optical_frame");
+    assert_eq!(
+        header.stamp,
+        Some(prost_types::Timestamp {
+            seconds: 1_700_000_000,
+            nanos: 5
+        })
+    );
+    assert_eq!(p.base_frame_id, "base_link");
+    let g = &p.grasps[0];
+    assert_eq!(g.id, 0);
+    assert!(g.pose_in_base.is_none() && g.contacts.is_empty());
+    let approach = g.pre_grasp_approach.unwrap();
+    assert_eq!(approach.desired_distance_m, 0.1);
+    assert_eq!(approach.direction.unwrap().z, 1.0);
     assert_eq!(p.rejected.len(), RejectReason::ALL.len());
     let count = |reason: pb::RejectReason| {
         p.rejected

@@ -176,6 +176,10 @@ pub struct Contact {
     /// Outward unit surface normal at the point (it faces the pad).
     pub normal: [f64; 3],
     pub object: Option<u32>,
+    /// A planned grasp's contact on a surface facing away from the camera: only the object's
+    /// silhouette was seen there, and the normal is the pad's axis, not a measured one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub normal_assumed: bool,
 }
 
 /// The metrics of DESIGN.md §7 over the grasps ranked by score.

@@ -35,6 +35,32 @@ pub struct Grasp {
     /// How the grasp meets the task (eq. 2.13); null for pick.
     #[serde(default)]
     pub task: Option<super::task::GraspTask>,
+    /// Stable within the response: the grasp's rank, 0 for the best.
+    pub id: u32,
+    /// The TCP pose in the robot base frame (`base_frame_id`), 16 row-major numbers; absent when
+    /// no robot check ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 16, max_items = 16)]
+    pub pose_in_base: Option<[f64; 16]>,
+    /// From the pre-grasp (the robot check plans through it) along the gripper's +z.
+    pub pre_grasp_approach: GripperTranslation,
+    /// After closing: along the task's force direction for a functional task, up (away from the
+    /// table) for a pick.
+    pub post_grasp_retreat: GripperTranslation,
+    /// What the left (x = −w/2) and right pad touch in the cloud; absent when no contact was
+    /// computed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contacts: Vec<super::Contact>,
+}
+
+/// A straight gripper motion (moveit_msgs/GripperTranslation): along `direction` (unit, in the
+/// cloud's frame) for `desired_distance_m`, and never less than `min_distance_m`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct GripperTranslation {
+    #[schema(min_items = 3, max_items = 3)]
+    pub direction: [f64; 3],
+    pub desired_distance_m: f64,
+    pub min_distance_m: f64,
 }
 
 /// Samples of the 1 kHz trajectory the energy is computed on: the first is the request's

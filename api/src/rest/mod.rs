@@ -6,6 +6,7 @@
 mod cloud;
 mod eval;
 mod grasp;
+mod header;
 pub mod names;
 mod ordered;
 mod plan;
@@ -18,7 +19,8 @@ pub use eval::{
     AngleError, Contact, EvalCloudStats, EvalMetrics, EvalObject, EvalScene, EvaluateRequest,
     EvaluateResponse, EvaluatedObject, GraspInput, GroundTruthGrasp, Mesh, Shape, Verdict,
 };
-pub use grasp::{Grasp, Trajectory, TrajectorySegment};
+pub use grasp::{Grasp, GripperTranslation, Trajectory, TrajectorySegment};
+pub use header::{Header, Stamp};
 pub use ordered::OrderedMap;
 pub use plan::{
     CloudStats, ErrorBody, ErrorDetail, Gripper, Model, Obstacle, PlanRequest, PlanResponse, Plane,

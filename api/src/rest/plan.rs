@@ -19,6 +19,9 @@ use crate::fields;
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
     pub cloud: Cloud,
+    /// The cloud's frame and time, echoed in the response.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub header: Option<super::Header>,
     /// Default `{"kind": "pick"}`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub task: Option<Task>,
@@ -143,6 +146,12 @@ pub struct PlanResponse {
     /// The rejected candidates with their reasons, when the request set `return_rejected`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub rejected_grasps: Vec<RejectedGrasp>,
+    /// The request's header, echoed (the grasp poses are in its frame); absent when it had none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub header: Option<super::Header>,
+    /// The frame of the grasps' `pose_in_base`; absent when no robot check ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_frame_id: Option<String>,
 }
 
 /// Points kept by each preprocessing stage.
@@ -198,6 +207,7 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
     fn try_from(value: PlanRequest) -> Result<Self> {
         let PlanRequest {
             cloud,
+            header,
             task,
             max_grasps,
             planner,
@@ -214,6 +224,9 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
             return_rejected,
         } = value;
         let mut request = core::PlanRequest::new(CloudInput::try_from(cloud)?);
+        if let Some(h) = header {
+            request.header = h.try_into()?;
+        }
         if let Some(task) = task {
             (request.task, request.task_params) = task.into_core()?;
         }

@@ -12,6 +12,15 @@ use crate::fields;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Robot {
+    /// Check the robot at all; default true. False: no reachability filter, and no joints,
+    /// energy, trajectory or `pose_in_base` on the grasps (a cell whose own planner moves the
+    /// arm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub enabled: Option<bool>,
+    /// The name of the frame `camera_to_base` maps into; default `base_link`
+    /// (ur_description's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_frame_id: Option<String>,
     /// Maps camera-frame points to the robot base frame, 16 row-major numbers; default the
     /// camera 0.75 m above (0.45, 0) looking straight down.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -38,6 +47,8 @@ impl TryFrom<Robot> for core::RobotRequest {
 
     fn try_from(value: Robot) -> Result<Self> {
         let Robot {
+            enabled,
+            base_frame_id,
             camera_to_base,
             joint_state,
             tcp_offset,
@@ -52,6 +63,8 @@ impl TryFrom<Robot> for core::RobotRequest {
             tcp_offset,
             return_trajectory: return_trajectory.unwrap_or(false),
             trajectory_rate_hz,
+            enabled,
+            base_frame_id,
         })
     }
 }

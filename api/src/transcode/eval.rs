@@ -4,12 +4,12 @@
 use grasp_core::eval::VerdictReason;
 use grasp_core::{Error, Result};
 
-use super::{point, stage_timings, vector};
+use super::{contact, stage_timings};
 use crate::pb;
 use crate::proto::enums::{WireEnum, shape_kind_name};
 use crate::rest::{
-    AngleError, Contact, EvalCloudStats, EvalMetrics, EvaluateRequest, EvaluateResponse,
-    EvaluatedObject, OrderedMap, Plane, Verdict,
+    AngleError, EvalCloudStats, EvalMetrics, EvaluateRequest, EvaluateResponse, EvaluatedObject,
+    OrderedMap, Plane, Verdict,
 };
 
 same_fields! {
@@ -108,22 +108,7 @@ fn verdict(v: pb::Verdict) -> Result<Verdict> {
             .to_owned(),
         quality_mu,
         min_mu,
-        contacts: contacts
-            .into_iter()
-            .map(
-                |pb::Contact {
-                     point: at,
-                     normal,
-                     object,
-                 }| {
-                    Ok(Contact {
-                        point: point("contacts.point", at)?,
-                        normal: vector("contacts.normal", normal)?,
-                        object,
-                    })
-                },
-            )
-            .collect::<Result<_>>()?,
+        contacts: contacts.into_iter().map(contact).collect::<Result<_>>()?,
         object,
         closed_width: closed_width_m,
         collided_with,

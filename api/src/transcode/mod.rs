@@ -18,7 +18,7 @@ use grasp_core::{Error, Result};
 
 use crate::pb;
 use crate::proto::geometry::pose_in;
-use crate::rest::{OrderedMap, Plane};
+use crate::rest::{Contact, GripperTranslation, Header, OrderedMap, Plane, Stamp};
 
 /// A fixed-size array of a response; a wrong length is the server's error, named by `what`.
 fn array<const N: usize>(what: &str, v: Vec<f64>) -> Result<[f64; N]> {
@@ -45,6 +45,47 @@ fn point(what: &str, p: Option<pb::Point>) -> Result<[f64; 3]> {
 fn vector(what: &str, v: Option<pb::Vector3>) -> Result<[f64; 3]> {
     let pb::Vector3 { x, y, z } = v.ok_or_else(|| missing(what))?;
     Ok([x, y, z])
+}
+
+/// A verdict's or a planned grasp's contact.
+fn contact(value: pb::Contact) -> Result<Contact> {
+    let pb::Contact {
+        point: at,
+        normal,
+        object,
+        normal_assumed,
+    } = value;
+    Ok(Contact {
+        point: point("contacts.point", at)?,
+        normal: vector("contacts.normal", normal)?,
+        object,
+        normal_assumed,
+    })
+}
+
+fn translation(what: &str, value: Option<pb::GripperTranslation>) -> Result<GripperTranslation> {
+    let pb::GripperTranslation {
+        direction,
+        desired_distance_m,
+        min_distance_m,
+    } = value.ok_or_else(|| missing(what))?;
+    Ok(GripperTranslation {
+        direction: vector(&format!("{what}.direction"), direction)?,
+        desired_distance_m,
+        min_distance_m,
+    })
+}
+
+fn header(value: pb::Header) -> Header {
+    let pb::Header { frame_id, stamp } = value;
+    Header {
+        frame_id,
+        stamp: stamp.map(|prost_types::Timestamp { seconds, nanos }| Stamp {
+            sec: seconds,
+            // The server sends nanoseconds in [0, 10⁹).
+            nanosec: u32::try_from(nanos).unwrap_or(0),
+        }),
+    }
 }
 
 /// A response's pose (checked as a request's would be: the sender's error otherwise).

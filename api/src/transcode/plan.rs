@@ -6,7 +6,7 @@ use grasp_core::robot::SegmentKind;
 use grasp_core::task::FrameSource;
 use grasp_core::{Error, Result};
 
-use super::{array, point, pose, pose_matrix, stage_timings, vector};
+use super::{array, point, pose, pose_matrix, stage_timings, translation, vector};
 use crate::pb;
 use crate::proto::enums::WireEnum;
 use crate::rest::{
@@ -95,6 +95,8 @@ impl TryFrom<pb::PlanResponse> for PlanResponse {
             registration,
             no_task_frame_reason,
             rejected_grasps,
+            header,
+            base_frame_id,
         } = value;
         Ok(PlanResponse {
             grasps: grasps
@@ -118,6 +120,8 @@ impl TryFrom<pb::PlanResponse> for PlanResponse {
                 .into_iter()
                 .map(RejectedGrasp::try_from)
                 .collect::<Result<_>>()?,
+            header: header.map(super::header),
+            base_frame_id: (!base_frame_id.is_empty()).then_some(base_frame_id),
         })
     }
 }
@@ -158,6 +162,11 @@ impl TryFrom<pb::Grasp> for Grasp {
             peak_torque_nm,
             trajectory,
             task,
+            id,
+            pose_in_base,
+            pre_grasp_approach,
+            post_grasp_retreat,
+            contacts,
         } = value;
         // An empty joint list: no robot check ran, so the robot fields are absent too.
         let robot = !joints_rad.is_empty();
@@ -179,6 +188,16 @@ impl TryFrom<pb::Grasp> for Grasp {
                 .transpose()?,
             trajectory: trajectory.map(Trajectory::try_from).transpose()?,
             task: task.map(GraspTask::from),
+            id,
+            pose_in_base: pose_in_base
+                .map(|p| pose_matrix("grasps.pose_in_base", Some(p)))
+                .transpose()?,
+            pre_grasp_approach: translation("grasps.pre_grasp_approach", pre_grasp_approach)?,
+            post_grasp_retreat: translation("grasps.post_grasp_retreat", post_grasp_retreat)?,
+            contacts: contacts
+                .into_iter()
+                .map(super::contact)
+                .collect::<Result<_>>()?,
         })
     }
 }

@@ -5,16 +5,19 @@
 //! Both transports (REST and gRPC) convert their wire types into [`PlanRequest`] and call
 //! [`Pipeline::plan`]; nothing else in the workspace plans grasps.
 
+mod header;
+mod motion;
 mod plan;
 mod preprocess;
 mod request;
 mod response;
 mod robot;
 
+pub use header::{Header, MAX_FRAME_ID_BYTES, Stamp};
 pub use plan::{Pipeline, PlanSwitches};
 pub use preprocess::{PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
 pub use request::{Limits, PlanRequest, PlannerKind};
-pub use response::{CloudStats, ModelInfo, PlanResponse, PlannedGrasp};
+pub use response::{CloudStats, GripperTranslation, ModelInfo, PlanResponse, PlannedGrasp};
 
 // The shared result types' former home, kept for the crates that import them from here.
 pub use crate::report::{

@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{Aabb, OrientedBox, Plane};
 use crate::gripper::GripperGeometry;
 use crate::math::{Point, Real};
-use crate::pipeline::{MAX_TRAJECTORY_RATE_BUDGET, RobotRequest};
+use crate::pipeline::{Header, MAX_TRAJECTORY_RATE_BUDGET, RobotRequest};
 use crate::task::{TaskKind, TaskParams, resolve_task};
 
 crate::named_enum! {
@@ -40,6 +40,8 @@ impl PlannerKind {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanRequest {
     pub cloud: CloudInput,
+    /// The cloud's frame and time, echoed in the response.
+    pub header: Header,
     pub task: TaskKind,
     /// The task's parameters beyond its kind (all unset for `pick`).
     pub task_params: TaskParams,
@@ -81,6 +83,7 @@ impl PlanRequest {
     pub fn new(cloud: CloudInput) -> Self {
         Self {
             cloud,
+            header: Header::default(),
             task: TaskKind::Pick,
             task_params: TaskParams::default(),
             max_grasps: 10,
@@ -139,6 +142,7 @@ impl PlanRequest {
         if !self.viewpoint.iter().all(|v| v.is_finite()) {
             return Err(Error::invalid("viewpoint", "must be finite"));
         }
+        self.header.validate()?;
         self.robot.validate()?;
         resolve_task(self.task, &self.task_params)?;
         if let Some(rate) = self.robot.trajectory_rate_hz {

@@ -1,9 +1,10 @@
 //! The domain form of a `/plan` response: grasps, rejection counts, stage timings, statistics.
 
+use crate::constraints::scene::Contact;
 use crate::geometry::Plane;
 use crate::grasp::Grasp;
-use crate::math::Point;
-use crate::pipeline::RobotPlan;
+use crate::math::{Point, Real, UnitVector};
+use crate::pipeline::{Header, RobotPlan};
 use crate::report::{RejectedGrasp, Rejections, Timings};
 use crate::task::TaskAssessment;
 use crate::task::TaskReport;
@@ -32,6 +33,16 @@ pub struct ModelInfo {
     pub fallback: bool,
 }
 
+/// A straight motion of the gripper before or after it closes, as MoveIt's
+/// `moveit_msgs/GripperTranslation` has it: along `direction` (unit, in the cloud's frame) for
+/// `desired_distance`, and never less than `min_distance` (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GripperTranslation {
+    pub direction: UnitVector,
+    pub desired_distance: Real,
+    pub min_distance: Real,
+}
+
 /// A returned grasp with the derived quantities the API reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannedGrasp {
@@ -44,10 +55,22 @@ pub struct PlannedGrasp {
     /// How the grasp meets the task (eq. 2.13); `None` for `pick` or where no task frame was
     /// placed.
     pub task: Option<TaskAssessment>,
+    /// The approach from the pre-grasp, along the gripper's +z.
+    pub approach: GripperTranslation,
+    /// The motion after closing: the task's force direction for a functional task, away from
+    /// the table (up) for a pick.
+    pub retreat: GripperTranslation,
+    /// What the left (x = −w/2) and right pad touch in the cloud; `None` where the scene
+    /// constraints did not run (no contact was computed).
+    pub contacts: Option<[Contact; 2]>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanResponse {
+    /// The request's header, echoed.
+    pub header: Header,
+    /// The robot base frame of the grasps' `robot.tcp_in_base`, when the robot check ran.
+    pub base_frame_id: Option<String>,
     /// Best first.
     pub grasps: Vec<PlannedGrasp>,
     pub rejected: Rejections,

@@ -20,9 +20,18 @@ pub const MAX_TCP_OFFSET: Real = 0.5;
 /// pick at the default 100 Hz × 10 grasps is ~4 500 samples (≈ 0.5 MB).
 pub const MAX_TRAJECTORY_RATE_BUDGET: Real = 5000.0;
 
+/// The base frame of a UR arm in `ur_description` and the ROS 2 driver.
+pub const DEFAULT_BASE_FRAME_ID: &str = "base_link";
+
 /// The robot a `/plan` request plans for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotRequest {
+    /// Whether `/plan` checks the robot at all: off, grasps are returned without reachability
+    /// filter, joints, energy or trajectory (a cell with another arm plans its own motion).
+    pub enabled: bool,
+    /// The name of the robot base frame `camera_to_base` maps into (ROS's `base_link` for a UR
+    /// arm).
+    pub base_frame_id: String,
     /// Maps camera-frame points into the robot base frame.
     pub camera_to_base: Pose,
     /// The arm's current joints: the trajectory starts here and the nearest IK solution to it
@@ -48,6 +57,8 @@ pub fn default_camera_to_base() -> Pose {
 impl Default for RobotRequest {
     fn default() -> Self {
         Self {
+            enabled: true,
+            base_frame_id: DEFAULT_BASE_FRAME_ID.to_owned(),
             camera_to_base: default_camera_to_base(),
             joint_state: RobotModel::ur5().standby,
             tcp_offset: None,
@@ -67,6 +78,16 @@ impl RobotRequest {
                     format!("{q} rad is outside the joint limits [{lo}, {hi}]"),
                 ));
             }
+        }
+        if self.base_frame_id.len() > crate::pipeline::MAX_FRAME_ID_BYTES {
+            return Err(Error::invalid(
+                "robot.base_frame_id",
+                format!(
+                    "at most {} bytes, got {}",
+                    crate::pipeline::MAX_FRAME_ID_BYTES,
+                    self.base_frame_id.len()
+                ),
+            ));
         }
         if let Some(offset) = self.tcp_offset
             && !(offset.is_finite() && offset > 0.0 && offset <= MAX_TCP_OFFSET)
@@ -108,6 +129,8 @@ impl RobotRequest {
 /// What the robot check attaches to a returned grasp.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotPlan {
+    /// The grasp's TCP pose in the robot base frame (`camera_to_base` × the cloud-frame pose).
+    pub tcp_in_base: Pose,
     /// The IK solution that puts the TCP on the grasp (nearest to the pre-grasp solution).
     pub joints: Joints,
     /// E of eq. 3.2 over start → pre-grasp → grasp → close (J).
@@ -141,6 +164,7 @@ pub fn plan_grasp(
         .map(|rate| plan.trajectory.resample(rate))
         .transpose()?;
     Ok(Some(RobotPlan {
+        tcp_in_base: in_base,
         joints: plan.grasp.joints,
         energy_j: energy.energy_j,
         duration_s: energy.duration_s,
@@ -172,7 +196,7 @@ mod tests {
     fn validate_names_the_bad_field() {
         let ok = RobotRequest::default();
         assert!(ok.validate().is_ok());
-        let mut r = ok;
+        let mut r = ok.clone();
         r.joint_state[3] = Real::NAN;
         assert!(
             r.validate()
@@ -180,7 +204,7 @@ mod tests {
                 .to_string()
                 .contains("joint_state[3]")
         );
-        let mut r = ok;
+        let mut r = ok.clone();
         r.joint_state[0] = 7.0;
         assert!(
             r.validate()
@@ -191,20 +215,28 @@ mod tests {
         for bad in [0.0, -0.1, 0.6, Real::INFINITY] {
             let r = RobotRequest {
                 tcp_offset: Some(bad),
-                ..ok
+                ..ok.clone()
             };
             let msg = r.validate().unwrap_err().to_string();
             assert!(msg.contains("tcp_offset"), "{msg}");
         }
         let r = RobotRequest {
             tcp_offset: Some(0.2),
-            ..ok
+            ..ok.clone()
         };
         assert!(r.validate().is_ok());
+        let r = RobotRequest {
+            base_frame_id: "b".repeat(300),
+            ..ok.clone()
+        };
+        assert_eq!(
+            r.validate().unwrap_err().field(),
+            Some("robot.base_frame_id")
+        );
         for bad in [0.0, 0.99, 1000.1, Real::NAN] {
             let r = RobotRequest {
                 trajectory_rate_hz: Some(bad),
-                ..ok
+                ..ok.clone()
             };
             let msg = r.validate().unwrap_err().to_string();
             assert!(msg.contains("trajectory_rate_hz"), "{msg}");
@@ -226,7 +258,7 @@ mod tests {
         assert!(plan.trajectory.is_none());
         let sampled = RobotRequest {
             trajectory_rate_hz: Some(50.0),
-            ..robot
+            ..robot.clone()
         };
         let with = plan_grasp(&sampled, &model, &grasp).unwrap().unwrap();
         let traj = with.trajectory.as_ref().unwrap();

@@ -12,6 +12,7 @@ use crate::grasp::Grasp;
 use crate::math::{Real, UnitVector, Vector};
 use crate::network::decode::APPROACH_SPINS;
 use crate::network::{self, NetworkInput, NetworkModel};
+use crate::pipeline::motion;
 use crate::pipeline::preprocess::{PreprocessInput, Preprocessed, preprocess};
 use crate::pipeline::{
     CloudStats, ModelInfo, PlanRequest, PlanResponse, PlannedGrasp, RobotPlan, plan_grasp,
@@ -48,6 +49,11 @@ pub(super) struct PlanContext<'a> {
 type Ranked = (Accepted, Option<RobotPlan>);
 
 impl<'a> PlanContext<'a> {
+    /// Whether the robot check runs: on in the pipeline and in the request.
+    pub fn robot_on(&self) -> bool {
+        self.switches.robot && self.request.robot.enabled
+    }
+
     /// `Err` once the request's deadline has passed: the stage just finished was `stage`.
     pub fn check_deadline(&self, stage: &'static str) -> Result<()> {
         match self.request.deadline {
@@ -89,22 +95,34 @@ impl<'a> PlanContext<'a> {
     ) -> PlanResponse {
         let request = self.request;
         let contacts_known = self.switches.scene_constraints;
+        let task_frame = response.task.as_ref().and_then(|t| t.frame.as_ref());
+        let retreat_direction = motion::retreat_direction(
+            task_frame,
+            response.table.as_ref(),
+            &request.robot.camera_to_base,
+        );
         response.grasps = ranked
             .into_iter()
             .map(|(a, robot)| {
-                let contacts = contacts_known.then(|| a.contacts.map(|c| c.point));
+                let contacts = contacts_known.then_some(a.contacts);
                 let grasp = Grasp {
                     score: a.score,
                     ..a.grasp
                 };
                 PlannedGrasp {
                     base_point: grasp.base_point(&request.gripper),
-                    task: geometry.map(|g| g.assess(&a.grasp, contacts)),
+                    task: geometry
+                        .map(|g| g.assess(&a.grasp, contacts.map(|c| c.map(|c| c.point)))),
+                    approach: motion::approach(&grasp, &request.gripper),
+                    retreat: motion::retreat(retreat_direction, &request.gripper),
+                    contacts,
                     grasp,
                     robot,
                 }
             })
             .collect();
+        response.header = request.header.clone();
+        response.base_frame_id = self.robot_on().then(|| request.robot.base_frame_id.clone());
         response.rejected = self.rejected;
         response.candidates = generated;
         response.timings = self.timings;
@@ -129,6 +147,8 @@ pub(super) fn empty_response(
         model,
         task: None,
         rejected_grasps: Vec::new(),
+        header: Default::default(),
+        base_frame_id: None,
     }
 }
 
@@ -438,7 +458,7 @@ pub(super) fn rank(
     accepted: Vec<Accepted>,
 ) -> Result<Vec<Ranked>> {
     let request = ctx.request;
-    let robot_on = ctx.switches.robot;
+    let robot_on = ctx.robot_on();
     let refine_on = ctx.switches.scene_constraints;
     // With the task constraints on, a refinement must still serve the task (it turns the
     // closing axis) and the pads turn onto the registered part's faces.
