@@ -101,13 +101,14 @@ paths:
     get:
       tags:
       - handlers
-      summary: Prometheus metrics (text exposition format 0.0.4).
+      summary: Metrics in the OpenMetrics text format (what Prometheus scrapes).
+      description: A 404 when metrics are off, or served on an address of their own (`--metrics-addr`).
       operationId: metrics
       responses:
         '200':
           description: ''
           content:
-            text/plain:
+            application/openmetrics-text:
               schema:
                 type: string
   /openapi.yaml:

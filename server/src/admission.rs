@@ -14,6 +14,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+use prometheus_client::metrics::gauge::Gauge;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 use crate::error::{ErrorKind, ServiceError};
@@ -39,6 +40,8 @@ pub struct Admission {
     max_wait: Duration,
     /// Moving average of a call's service time, in microseconds (0: none measured yet).
     service_us: AtomicU64,
+    /// Calls waiting for a permit now.
+    waiting: Gauge,
 }
 
 /// What an admitted call holds until its work ends: its place in the system and its slot.
@@ -58,7 +61,13 @@ impl Admission {
             max_queued,
             max_wait,
             service_us: AtomicU64::new(0),
+            waiting: Gauge::default(),
         }
+    }
+
+    /// Counts the calls waiting for a permit in `waiting` (the metrics' queue gauge).
+    pub fn with_waiting_gauge(self, waiting: Gauge) -> Self {
+        Self { waiting, ..self }
     }
 
     /// A slot to run one call, waiting in the queue until `deadline` or the queue's own limit,
@@ -74,7 +83,10 @@ impl Admission {
         let start = Instant::now();
         let wait_until = deadline.min(start + self.max_wait);
         let acquire = Arc::clone(&self.permits).acquire_owned();
-        match tokio::time::timeout_at(wait_until.into(), acquire).await {
+        let waiting = Waiting::enter(&self.waiting);
+        let acquired = tokio::time::timeout_at(wait_until.into(), acquire).await;
+        drop(waiting);
+        match acquired {
             Ok(Ok(permit)) => Ok(Admitted {
                 _ticket: ticket,
                 _permit: permit,
@@ -89,6 +101,11 @@ impl Admission {
                 )))
             }
         }
+    }
+
+    /// Calls waiting for a permit now.
+    pub fn waiting(&self) -> i64 {
+        self.waiting.get()
     }
 
     /// Calls running or waiting now.
@@ -130,6 +147,23 @@ impl Admission {
     }
 }
 
+/// One call counted as waiting, until dropped: also when the caller gives up (a REST client that
+/// disconnects drops its handler's future mid-wait).
+struct Waiting<'a>(&'a Gauge);
+
+impl<'a> Waiting<'a> {
+    fn enter(gauge: &'a Gauge) -> Self {
+        gauge.inc();
+        Self(gauge)
+    }
+}
+
+impl Drop for Waiting<'_> {
+    fn drop(&mut self) {
+        self.0.dec();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,6 +192,7 @@ mod tests {
         let running = admission.admit(far).await.unwrap();
         // The second waits in the queue ...
         let queued = queue_behind(&admission, far, 2).await;
+        assert_eq!(admission.waiting(), 1);
         // ... the third finds the queue full and is refused at once.
         let refused = admission.admit(far).await.unwrap_err();
         assert_eq!(refused.kind(), ErrorKind::Overloaded);
@@ -165,6 +200,23 @@ mod tests {
         drop(running);
         queued.await.unwrap().unwrap();
         assert_eq!(admission.in_system(), 0);
+        assert_eq!(admission.waiting(), 0);
+    }
+
+    #[tokio::test]
+    async fn a_caller_that_gives_up_in_the_queue_is_no_longer_counted_as_waiting() {
+        let gauge = Gauge::default();
+        let admission = Arc::new(
+            Admission::new(1, 1, Duration::from_secs(5)).with_waiting_gauge(gauge.clone()),
+        );
+        let far = Instant::now() + Duration::from_secs(10);
+        let _running = admission.admit(far).await.unwrap();
+        let waiter = queue_behind(&admission, far, 2).await;
+        assert_eq!(gauge.get(), 1);
+        waiter.abort();
+        assert!(waiter.await.unwrap_err().is_cancelled());
+        assert_eq!(gauge.get(), 0);
+        assert_eq!(admission.in_system(), 1);
     }
 
     #[tokio::test]
@@ -183,6 +235,7 @@ mod tests {
         assert!(start.elapsed() >= Duration::from_millis(50));
         assert!(start.elapsed() < Duration::from_secs(2));
         assert_eq!(admission.in_system(), 1);
+        assert_eq!(admission.waiting(), 0);
     }
 
     #[tokio::test]

@@ -116,9 +116,14 @@ pub struct Config {
     /// to every user of the machine).
     #[arg(long, env = "GRASPD_AUTH_TOKEN", hide_env_values = true, value_parser = parse_token)]
     pub auth_token: Option<BearerToken>,
-    /// Serve `/metrics` (Prometheus text); off, it is a 404.
+    /// Serve `/metrics` (OpenMetrics text, which Prometheus reads); off, it is a 404.
     #[arg(long, env = "GRASPD_METRICS", default_value_t = true, action = clap::ArgAction::Set)]
     pub metrics: bool,
+    /// Serve `/metrics` on this address (plain HTTP, nothing else there) instead of on the REST
+    /// port: a scraper on an internal network then needs neither the REST port's TLS nor a way
+    /// past whatever guards it. Unset: `/metrics` is on the REST port.
+    #[arg(long, env = "GRASPD_METRICS_ADDR")]
+    pub metrics_addr: Option<SocketAddr>,
     /// Serve gRPC server reflection (what grpcurl and Postman use to list the methods).
     #[arg(long, env = "GRASPD_REFLECTION", default_value_t = true, action = clap::ArgAction::Set)]
     pub reflection: bool,
@@ -171,6 +176,7 @@ impl Config {
             auth_token_file: None,
             auth_token: None,
             metrics: true,
+            metrics_addr: None,
             reflection: true,
         }
     }
@@ -193,6 +199,12 @@ impl Config {
 }
 
 impl Config {
+    /// Where `/metrics` has a listener of its own: [`Config::metrics_addr`], unless metrics are
+    /// off.
+    pub fn separate_metrics_addr(&self) -> Option<SocketAddr> {
+        self.metrics_addr.filter(|_| self.metrics)
+    }
+
     /// [`Config::max_queued_plans`] with its default applied.
     pub fn queue_limit(&self) -> usize {
         self.max_queued_plans
@@ -294,5 +306,23 @@ mod tests {
         let e =
             Config::try_parse_from(["graspd", "--auth-token-file", "/nonexistent"]).unwrap_err();
         assert!(e.to_string().contains("/nonexistent"), "{e}");
+    }
+
+    #[test]
+    fn metrics_get_their_own_address_only_while_they_are_on() {
+        let c = Config::try_parse_from(["graspd"]).unwrap();
+        assert_eq!(c.separate_metrics_addr(), None);
+        let c = Config::try_parse_from(["graspd", "--metrics-addr", "127.0.0.1:9090"]).unwrap();
+        assert_eq!(c.separate_metrics_addr().unwrap().port(), 9090);
+        let c = Config::try_parse_from([
+            "graspd",
+            "--metrics-addr",
+            "127.0.0.1:9090",
+            "--metrics",
+            "false",
+        ])
+        .unwrap();
+        assert_eq!(c.separate_metrics_addr(), None);
+        assert!(Config::try_parse_from(["graspd", "--metrics-addr", "9090"]).is_err());
     }
 }

@@ -41,6 +41,11 @@ pub struct ServiceError {
     field: Option<String>,
 }
 
+/// The [`ServiceError::code`] a REST error response was made from, in its extensions: what the
+/// metrics count refusals by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ErrorCode(pub &'static str);
+
 /// `google.rpc.ErrorInfo.domain`: the service that produced the error (AIP-193).
 pub const ERROR_DOMAIN: &str = "graspd";
 
@@ -167,6 +172,7 @@ impl IntoResponse for ServiceError {
             },
         };
         let mut response = (status, Json(body)).into_response();
+        response.extensions_mut().insert(ErrorCode(self.code));
         if self.kind == ErrorKind::Unauthenticated {
             // RFC 6750 §3: a 401 names the scheme the resource expects.
             response.headers_mut().insert(

@@ -39,19 +39,61 @@ pub const GRPC_KEEPALIVE_INTERVAL: Duration = Duration::from_secs(30);
 /// How long a keepalive PING may go unanswered before the connection is closed.
 pub const GRPC_KEEPALIVE_TIMEOUT: Duration = Duration::from_secs(10);
 
-/// Runs both servers until `shutdown` resolves, then: readiness and gRPC health go NOT_SERVING,
-/// both keep serving for `config.shutdown_delay`, then stop accepting and drain in-flight
+/// Connections a metrics address holds open at once: a few scrapers, not clients.
+pub const METRICS_MAX_CONNECTIONS: usize = 64;
+
+/// The sockets [`serve`] serves on.
+#[derive(Debug)]
+pub struct Listeners {
+    pub http: TcpListener,
+    pub grpc: TcpListener,
+    /// `/metrics` alone, when it has an address of its own ([`Config::separate_metrics_addr`]);
+    /// ignored while metrics are off.
+    pub metrics: Option<TcpListener>,
+}
+
+impl Listeners {
+    /// Binds the addresses of `config`.
+    pub async fn bind(config: &Config) -> anyhow::Result<Self> {
+        let bind = |what: &'static str, addr: std::net::SocketAddr| async move {
+            TcpListener::bind(addr)
+                .await
+                .with_context(|| format!("binding the {what} address {addr}"))
+        };
+        let metrics = match config.separate_metrics_addr() {
+            Some(addr) => Some(bind("metrics", addr).await?),
+            None => None,
+        };
+        Ok(Self {
+            http: bind("HTTP", config.http_addr).await?,
+            grpc: bind("gRPC", config.grpc_addr).await?,
+            metrics,
+        })
+    }
+}
+
+/// Runs the servers until `shutdown` resolves, then: readiness and gRPC health go NOT_SERVING,
+/// all keep serving for `config.shutdown_delay`, then stop accepting and drain in-flight
 /// requests for at most `config.shutdown_grace`.
 ///
-/// Returns early with an error if either server fails.
+/// Returns early with an error if any server fails.
 pub async fn serve(
     config: Config,
-    http_listener: TcpListener,
-    grpc_listener: TcpListener,
+    listeners: Listeners,
     shutdown: impl Future<Output = ()> + Send,
 ) -> anyhow::Result<()> {
+    let Listeners {
+        http: http_listener,
+        grpc: grpc_listener,
+        metrics: metrics_listener,
+    } = listeners;
+    let metrics_listener = metrics_listener.filter(|_| config.metrics);
     let http_addr = http_listener.local_addr()?;
     let grpc_addr = grpc_listener.local_addr()?;
+    let metrics_addr = metrics_listener
+        .as_ref()
+        .map(TcpListener::local_addr)
+        .transpose()?;
     // Certificates and the token are checked before anything loads: a typo fails at once.
     let tls = config.tls_files();
     let http_tls = tls
@@ -82,6 +124,7 @@ pub async fn serve(
     if let Some(network) = network {
         pipeline = pipeline.with_network(network);
     }
+    metrics.set_model(&pipeline.network_planner_model());
     let service = GraspService::with_objects(pipeline, objects, &config, Arc::clone(&metrics));
 
     let (health, health_service) = tonic_health::server::health_reporter();
@@ -108,7 +151,7 @@ pub async fn serve(
         max_body_bytes: config.max_body_bytes,
         client_timeout: config.client_timeout,
         token: token.clone(),
-        metrics: config.metrics,
+        metrics: config.metrics && metrics_listener.is_none(),
     });
     let http_connections = ConnectionLimit::new(config.max_connections, config.client_timeout);
     let grpc_connections = ConnectionLimit::new(config.max_connections, config.client_timeout);
@@ -125,6 +168,27 @@ pub async fn serve(
     let mut http = tokio::spawn(async move {
         http_serving.await;
         anyhow::Ok(())
+    });
+    // Plain HTTP whatever the REST port serves: the address is meant for an internal network.
+    let mut metrics_server = tokio::spawn({
+        let serving = metrics_listener.map(|listener| {
+            let connections = ConnectionLimit::new(METRICS_MAX_CONNECTIONS, config.client_timeout);
+            metrics.watch_connections("metrics", connections.clone());
+            transport::http::serve(
+                listener,
+                connections,
+                None,
+                config.client_timeout,
+                rest::metrics_router(Arc::clone(&metrics)),
+                stopped(stop_rx.clone()),
+            )
+        });
+        async move {
+            if let Some(serving) = serving {
+                serving.await;
+            }
+            anyhow::Ok(())
+        }
     });
     let planner = grpc::Planner::server(service.clone(), config.max_body_bytes, token);
     let mut grpc_builder = tonic::transport::Server::builder();
@@ -164,7 +228,7 @@ pub async fn serve(
     // The pipeline is built and its network (if any) loaded, so both transports may take traffic.
     service.set_ready(true);
     set_health(&health, ServingStatus::Serving).await;
-    tracing::info!(%http_addr, %grpc_addr, tls = tls.is_some(), token = config.bearer_token().is_some(),
+    tracing::info!(%http_addr, %grpc_addr, metrics_addr = ?metrics_addr, tls = tls.is_some(), token = config.bearer_token().is_some(),
         max_body_bytes = config.max_body_bytes, max_concurrent_plans = config.max_concurrent_plans,
         max_connections = config.max_connections, objects = object_count, "graspd ready");
 
@@ -172,6 +236,8 @@ pub async fn serve(
         () = shutdown => None,
         r = &mut http => Some(("http", r.map_err(anyhow::Error::from).and_then(|r| r))),
         r = &mut grpc => Some(("grpc", r.map_err(anyhow::Error::from).and_then(|r| r))),
+        r = &mut metrics_server, if metrics_addr.is_some() =>
+            Some(("metrics", r.map_err(anyhow::Error::from).and_then(|r| r))),
     };
     service.set_ready(false);
     set_health(&health, ServingStatus::NotServing).await;
@@ -179,6 +245,7 @@ pub async fn serve(
         let _ = stop_tx.send(true);
         http.abort();
         grpc.abort();
+        metrics_server.abort();
         return result
             .and_then(|()| Err(anyhow::anyhow!("server stopped unexpectedly")))
             .with_context(|| format!("the {which} server"));
@@ -198,19 +265,21 @@ pub async fn serve(
         "shutting down: draining"
     );
     let drained = tokio::time::timeout(config.shutdown_grace, async {
-        let (h, g) = tokio::join!(&mut http, &mut grpc);
-        (h, g)
+        tokio::join!(&mut http, &mut grpc, &mut metrics_server)
     })
     .await;
     match drained {
-        Ok((h, g)) => {
+        Ok((h, g, m)) => {
             h.context("http server task")?.context("http server")?;
             g.context("grpc server task")?.context("grpc server")?;
+            m.context("metrics server task")?
+                .context("metrics server")?;
             tracing::info!("shut down cleanly");
         }
         Err(_) => {
             http.abort();
             grpc.abort();
+            metrics_server.abort();
             // Non-zero, so a supervisor sees that requests were cut off.
             anyhow::bail!(
                 "the drain took longer than the {:.0} s grace period; in-flight requests were dropped",

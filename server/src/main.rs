@@ -1,20 +1,13 @@
-//! `graspd`: binds the REST and gRPC ports and serves until SIGTERM/SIGINT.
+//! `graspd`: binds the REST, gRPC (and metrics) ports and serves until SIGTERM/SIGINT.
 
-use anyhow::Context;
 use clap::Parser;
-use grasp_server::{Config, init_tracing, serve, shutdown_signal};
-use tokio::net::TcpListener;
+use grasp_server::{Config, Listeners, init_tracing, serve, shutdown_signal};
 
 #[tokio::main]
 async fn main() -> anyhow::Result<()> {
     let config = Config::parse();
     init_tracing(config.log_format);
-    let http = TcpListener::bind(config.http_addr)
-        .await
-        .with_context(|| format!("binding the HTTP address {}", config.http_addr))?;
-    let grpc = TcpListener::bind(config.grpc_addr)
-        .await
-        .with_context(|| format!("binding the gRPC address {}", config.grpc_addr))?;
+    let listeners = Listeners::bind(&config).await?;
     // The first SIGTERM/SIGINT starts the drain; a second one means the operator will not wait
     // for it: exit at once, non-zero (as a shell's Ctrl-C twice does).
     let (first_tx, first_rx) = tokio::sync::oneshot::channel::<()>();
@@ -25,7 +18,7 @@ async fn main() -> anyhow::Result<()> {
         tracing::warn!("second signal: exiting without finishing the drain");
         std::process::exit(EXIT_SECOND_SIGNAL);
     });
-    serve(config, http, grpc, async {
+    serve(config, listeners, async {
         let _ = first_rx.await;
     })
     .await

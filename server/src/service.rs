@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use crate::admission::Admission;
 use crate::config::Config;
 use crate::error::{ErrorKind, ServiceError};
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, Operation};
 use grasp_core::eval::{EvalLimits, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
 use grasp_core::registration::{ModelLibrary, RegisterRequest, RegisterResponse, run_register};
@@ -61,7 +61,8 @@ impl GraspService {
                     max_concurrent,
                     config.queue_limit(),
                     config.max_queue_wait,
-                ),
+                )
+                .with_waiting_gauge(metrics.plans_queued().clone()),
                 timeout: config.request_timeout,
                 metrics,
                 ready: AtomicBool::new(false),
@@ -105,6 +106,9 @@ impl GraspService {
             .await;
         match &result {
             Ok(r) => {
+                self.inner
+                    .metrics
+                    .observe_stages(Operation::Plan, &r.timings);
                 let timings: Vec<String> = r
                     .timings
                     .iter()
@@ -142,13 +146,18 @@ impl GraspService {
             })
             .await;
         match &result {
-            Ok(r) => tracing::info!(
-                grasps = r.metrics.grasps,
-                successes = r.metrics.successes,
-                objects = r.objects.len(),
-                total_ms = r.timings.total_ms(),
-                "evaluated"
-            ),
+            Ok(r) => {
+                self.inner
+                    .metrics
+                    .observe_stages(Operation::Evaluate, &r.timings);
+                tracing::info!(
+                    grasps = r.metrics.grasps,
+                    successes = r.metrics.successes,
+                    objects = r.objects.len(),
+                    total_ms = r.timings.total_ms(),
+                    "evaluated"
+                );
+            }
             Err(e) => tracing::info!(code = e.code(), message = e.message(), "evaluation refused"),
         }
         result
@@ -169,14 +178,19 @@ impl GraspService {
             })
             .await;
         match &result {
-            Ok(r) => tracing::info!(
-                model = %r.model_id,
-                fitness = r.fitness,
-                rmse = r.rmse,
-                hypotheses = r.hypotheses.len(),
-                total_ms = r.timings.total_ms(),
-                "registered"
-            ),
+            Ok(r) => {
+                self.inner
+                    .metrics
+                    .observe_stages(Operation::Register, &r.timings);
+                tracing::info!(
+                    model = %r.model_id,
+                    fitness = r.fitness,
+                    rmse = r.rmse,
+                    hypotheses = r.hypotheses.len(),
+                    total_ms = r.timings.total_ms(),
+                    "registered"
+                );
+            }
             Err(e) => tracing::info!(code = e.code(), message = e.message(), "register refused"),
         }
         result
@@ -360,5 +374,10 @@ mod tests {
             .expect("admitted once the permit is free");
         assert_eq!(response.fitness, 0.0);
         assert_eq!(s.metrics().plans_in_flight(), 0);
+        let text = s.metrics().render();
+        assert!(
+            text.contains(r#"graspd_stage_duration_seconds_count{route="register",stage="#),
+            "{text}"
+        );
     }
 }

@@ -1,5 +1,6 @@
 //! Harness of the black-box tests: a server over real sockets, either the one named by
-//! `GRASPD_HTTP_URL` and `GRASPD_GRPC_URL` (how `.ci/run` tests the real `graspd` process) or the
+//! `GRASPD_HTTP_URL` and `GRASPD_GRPC_URL` (and `GRASPD_METRICS_URL` when it serves `/metrics` on
+//! an address of its own; how `.ci/run` tests the real `graspd` process) or the
 //! whole server started in-process on `127.0.0.1:0`, shared by the tests of one binary.
 
 pub mod pki;
@@ -19,6 +20,15 @@ pub struct Server {
     /// `http://host:port`, no trailing slash.
     pub http: String,
     pub grpc: String,
+    /// `http://host:port` of the metrics address, when `/metrics` has one of its own.
+    pub metrics: Option<String>,
+}
+
+impl Server {
+    /// Where `/metrics` is served: the metrics address, else the REST port.
+    pub fn metrics_url(&self) -> String {
+        format!("{}/metrics", self.metrics.as_deref().unwrap_or(&self.http))
+    }
 }
 
 static SERVER: OnceLock<Server> = OnceLock::new();
@@ -34,6 +44,9 @@ pub fn server() -> Server {
                 (Ok(http), Ok(grpc)) => Server {
                     http: http.trim_end_matches('/').to_owned(),
                     grpc: grpc.trim_end_matches('/').to_owned(),
+                    metrics: std::env::var("GRASPD_METRICS_URL")
+                        .ok()
+                        .map(|m| m.trim_end_matches('/').to_owned()),
                 },
                 (Err(_), Err(_)) => start_in_process(grasp_server::Config::local()),
                 _ => panic!("set both GRASPD_HTTP_URL and GRASPD_GRPC_URL, or neither"),
@@ -74,15 +87,31 @@ pub fn start_in_process_with(
             let grpc = tokio::net::TcpListener::bind("127.0.0.1:0")
                 .await
                 .expect("bind grpc");
+            let metrics = match config.separate_metrics_addr() {
+                Some(addr) => Some(
+                    tokio::net::TcpListener::bind(addr)
+                        .await
+                        .expect("bind metrics"),
+                ),
+                None => None,
+            };
             let urls = Server {
                 http: format!("{scheme}://{}", http.local_addr().expect("addr")),
                 grpc: format!("{scheme}://{}", grpc.local_addr().expect("addr")),
+                // Plain HTTP whatever the other ports serve.
+                metrics: metrics
+                    .as_ref()
+                    .map(|m| format!("http://{}", m.local_addr().expect("addr"))),
             };
             let ready = format!("{}/readyz", urls.http);
-            let serving = tokio::spawn(grasp_server::serve(
-                config,
+            let listeners = grasp_server::Listeners {
                 http,
                 grpc,
+                metrics,
+            };
+            let serving = tokio::spawn(grasp_server::serve(
+                config,
+                listeners,
                 std::future::pending(),
             ));
             // The addresses are handed out only once the server says it is ready (it loads the

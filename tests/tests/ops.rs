@@ -38,9 +38,14 @@ async fn metrics_count_plans_by_route_and_status() {
     let s = server();
     let (status, _) = rest_plan(&s, "{").await;
     assert_eq!(status, 400);
-    let (status, ctype, text) = get("/metrics").await;
-    assert_eq!(status, 200);
-    assert!(ctype.starts_with("text/plain"), "{ctype}");
+    let response = reqwest::get(s.metrics_url()).await.expect("GET /metrics");
+    assert_eq!(response.status(), 200);
+    let ctype = response.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .to_owned();
+    assert!(ctype.starts_with("application/openmetrics-text"), "{ctype}");
+    let text = response.text().await.expect("body");
     let line = text
         .lines()
         .find(|l| {

@@ -20,7 +20,12 @@ async fn during_the_delay_readiness_is_down_and_requests_are_still_served() {
     let mut config = grasp_server::Config::local();
     config.shutdown_delay = DELAY;
     config.shutdown_grace = Duration::from_secs(5);
-    let server = tokio::spawn(grasp_server::serve(config, http, grpc, async {
+    let listeners = grasp_server::Listeners {
+        http,
+        grpc,
+        metrics: None,
+    };
+    let server = tokio::spawn(grasp_server::serve(config, listeners, async {
         let _ = rx.await;
     }));
     let client = reqwest::Client::new();

@@ -123,6 +123,12 @@ impl Pipeline {
         self.network.is_some()
     }
 
+    /// The model that answers `planner: network`, as its responses report it: the loaded network,
+    /// or the geometric planner with `fallback` set when none is loaded.
+    pub fn network_planner_model(&self) -> ModelInfo {
+        self.model_info(self.network.as_deref(), self.network.is_none())
+    }
+
     /// `/plan`: every filter and the robot check on.
     pub fn plan(&self, request: &PlanRequest) -> Result<PlanResponse> {
         self.plan_with(request, &PlanSwitches::default())

@@ -128,13 +128,13 @@ where
         .instrument(span.clone())
         .await;
     let seconds = start.elapsed().as_secs_f64();
-    let code = match &result {
-        Ok(_) => tonic::Code::Ok,
-        Err(e) => e.grpc_code(),
+    let (code, error_code) = match &result {
+        Ok(_) => (tonic::Code::Ok, None),
+        Err(e) => (e.grpc_code(), Some(e.code())),
     };
     service
         .metrics()
-        .observe("grpc", route, &format!("{code:?}"), seconds);
+        .observe("grpc", route, &format!("{code:?}"), error_code, seconds);
     span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
     let mut response = result.map(Response::new).map_err(Status::from);
     if let Ok(value) = id.parse() {

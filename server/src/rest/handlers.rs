@@ -3,7 +3,7 @@
 use axum::Json;
 use axum::extract::State;
 use axum::http::header;
-use axum::response::IntoResponse;
+use axum::response::{IntoResponse, Response};
 use grasp_api::pb;
 use grasp_api::rest::{self as dto, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline as core;
@@ -11,6 +11,7 @@ use grasp_core::pipeline as core;
 use super::AppState;
 use super::extract::DeferredJson;
 use crate::error::{ErrorKind, ServiceError};
+use crate::metrics::Metrics;
 
 /// Plans ranked grasps for a cloud.
 #[utoipa::path(
@@ -112,17 +113,24 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Json<dto::Status>, 
     }
 }
 
-/// Prometheus metrics (text exposition format 0.0.4).
+/// Metrics in the OpenMetrics text format (what Prometheus scrapes).
+///
+/// A 404 when metrics are off, or served on an address of their own (`--metrics-addr`).
 #[utoipa::path(
     get,
     path = "/metrics",
-    responses((status = 200, content_type = "text/plain", body = String))
+    responses((status = 200, content_type = "application/openmetrics-text", body = String))
 )]
 pub async fn metrics(State(state): State<AppState>) -> impl IntoResponse {
+    render_metrics(state.service.metrics())
+}
+
+pub fn render_metrics(metrics: &Metrics) -> Response {
     (
-        [(header::CONTENT_TYPE, "text/plain; version=0.0.4")],
-        state.service.metrics().render(),
+        [(header::CONTENT_TYPE, crate::metrics::CONTENT_TYPE)],
+        metrics.render(),
     )
+        .into_response()
 }
 
 /// This contract.

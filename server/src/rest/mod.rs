@@ -7,6 +7,7 @@ mod handlers_register;
 pub mod openapi;
 pub mod viewer;
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::Router;
@@ -17,6 +18,8 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use tracing::Instrument;
 
+use crate::error::ErrorCode;
+use crate::metrics::Metrics;
 use crate::request_id::{REQUEST_ID_HEADER, request_id};
 use crate::service::GraspService;
 use crate::transport::auth::{self, BearerToken};
@@ -30,7 +33,8 @@ pub struct AppState {
     pub client_timeout: Duration,
     /// Required on the routes that do work, when set.
     pub token: Option<BearerToken>,
-    /// Whether `/metrics` is served (else it is a 404 like any unknown path).
+    /// Whether `/metrics` is served here (else it is a 404 like any unknown path): not when
+    /// metrics are off or have an address of their own.
     pub metrics: bool,
 }
 
@@ -44,6 +48,10 @@ pub const ROUTES: [&str; 7] = [
     "/metrics",
     "/openapi.yaml",
 ];
+
+/// The routes that do work: their refusals are counted by error code (`graspd_rejections_total`),
+/// those of probes, the contract and unknown paths are not.
+const WORK_ROUTES: [&str; 3] = ["/plan", "/evaluate", "/register"];
 
 pub fn router(state: AppState) -> Router {
     let work = Router::new()
@@ -63,6 +71,19 @@ pub fn router(state: AppState) -> Router {
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(state.clone(), observe))
         .with_state(state)
+}
+
+/// The router of the metrics address (`--metrics-addr`): `/metrics` and nothing else.
+pub fn metrics_router(metrics: Arc<Metrics>) -> Router {
+    Router::new()
+        .route(
+            "/metrics",
+            get(|State(metrics): State<Arc<Metrics>>| async move {
+                handlers::render_metrics(&metrics)
+            }),
+        )
+        .fallback(handlers::not_found)
+        .with_state(metrics)
 }
 
 /// Refuses a call to a working route without the configured token (401), before its body is
@@ -101,10 +122,15 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
     let mut response = next.run(req).instrument(span.clone()).await;
     let seconds = start.elapsed().as_secs_f64();
     let status = response.status();
+    let error_code = response
+        .extensions()
+        .get::<ErrorCode>()
+        .filter(|_| WORK_ROUTES.contains(&route.as_str()))
+        .map(|c| c.0);
     state
         .service
         .metrics()
-        .observe("http", &route, status.as_str(), seconds);
+        .observe("http", &route, status.as_str(), error_code, seconds);
     span.in_scope(|| {
         tracing::info!(status = status.as_u16(), ms = seconds * 1e3, "request");
     });

@@ -135,6 +135,31 @@ async fn metrics_count_requests_by_route_and_status() {
     );
 }
 
+#[tokio::test]
+async fn refused_work_is_counted_by_error_code_and_unknown_paths_are_not() {
+    let get = |path: &str| Request::get(path).body(Body::empty()).unwrap();
+    let app = with_token();
+    call(app.clone(), post_plan("{")).await;
+    call(app.clone(), get("/nope")).await;
+    let request = Request::post("/plan")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::AUTHORIZATION, format!("Bearer {TOKEN}"))
+        .body(Body::from("{"))
+        .unwrap();
+    call(app.clone(), request).await;
+    let (_, body) = call(app, get("/metrics")).await;
+    let text = String::from_utf8(body).unwrap();
+    assert!(
+        text.contains(r#"graspd_rejections_total{reason="unauthenticated"} 1"#),
+        "{text}"
+    );
+    assert!(
+        text.contains(r#"graspd_rejections_total{reason="malformed_json"} 1"#),
+        "{text}"
+    );
+    assert!(!text.contains("no_route"), "{text}");
+}
+
 const TOKEN: &str = "0123456789abcdef0123";
 
 fn with_token() -> Router {
