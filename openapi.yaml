@@ -1814,7 +1814,9 @@ components:
           items:
             type: number
             format: double
-          description: Current joints (rad); default the standby pose (0, −π/2, π/2, −π/2, −π/2, 0).
+          description: |-
+            Current joints (rad); default the standby pose (π, −π/2, π/2, −π/2, −π/2, 0), the tool
+            down over the default camera's workspace.
           maxItems: 6
           minItems: 6
         return_trajectory:

@@ -53,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = PickTrajectoryConfig::default();
     println!(
         "grasp | E (J) | T (s) | to_pre_grasp / approach (J) | per joint 1..6 (J) | g = 0 (J) | \
-         no payload (J) | net work (J) | limits / 2: E (J), T (s) | from standby turned by π: E (J), T (s)"
+         no payload (J) | net work (J) | limits / 2: E (J), T (s) | from the standby facing -x: E (J), T (s)"
     );
     for (i, g) in response.grasps.iter().enumerate() {
         let in_base = request.robot.camera_to_base * g.grasp.pose;
@@ -76,11 +76,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         slow.max_joint_acceleration /= 2.0;
         let slow_plan =
             plan_pick(&slow, &in_base, &request.robot.joint_state, &config)?.ok_or("reachable")?;
-        // The standby pose faces base −x, the default camera looks at +x: the same start turned by
-        // π about joint 1 faces the workspace.
-        let mut facing = request.robot.joint_state;
-        facing[0] += std::f64::consts::PI;
-        let near = plan_pick(&model, &in_base, &facing, &config)?.ok_or("reachable")?;
+        // UR's customary standby: the default start turned by π about joint 1, facing base −x,
+        // away from the table the default camera looks at.
+        let mut away = request.robot.joint_state;
+        away[0] -= std::f64::consts::PI;
+        let from_away = plan_pick(&model, &in_base, &away, &config)?.ok_or("reachable")?;
         println!(
             "{i} | {e:.1} | {:.2} | {:.1} / {:.1} | {} | {:.1} | {:.1} | {net:.1} | {:.1}, {:.2} | {:.1}, {:.2}",
             traj.duration_s(),
@@ -95,8 +95,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             total(&no_payload, traj),
             total(&slow, &slow_plan.trajectory),
             slow_plan.trajectory.duration_s(),
-            total(&model, &near.trajectory),
-            near.trajectory.duration_s(),
+            total(&model, &from_away.trajectory),
+            from_away.trajectory.duration_s(),
         );
         let d: Joints = std::array::from_fn(|j| plan.pre_grasp.joints[j] - model.standby[j]);
         let a: Joints = std::array::from_fn(|j| plan.grasp.joints[j] - plan.pre_grasp.joints[j]);

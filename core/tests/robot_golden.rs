@@ -101,11 +101,18 @@ fn assert_torques_close(got: &Joints, want: &Joints, what: &str) {
 fn static_torques_at_standby_match_the_toolbox() {
     let f = fixture();
     let model = RobotModel::ur5();
+    // The fixture's pose is UR's customary standby, ours turned by π about the base joint.
     let q = joints(&f["static_standby"]["q"]);
-    assert_eq!(q, model.standby);
+    let mut turned = model.standby;
+    turned[0] -= std::f64::consts::PI;
+    assert_eq!(q, turned);
     let want = joints(&f["static_standby"]["tau"]);
-    let got = InverseDynamics::new(&model).torques(&q, &[0.0; 6], &[0.0; 6]);
-    assert_torques_close(&got, &want, "standby");
+    let dynamics = InverseDynamics::new(&model);
+    let got = dynamics.torques(&q, &[0.0; 6], &[0.0; 6]);
+    assert_torques_close(&got, &want, "standby facing -x");
+    // Gravity is along the base joint's axis: turning about it changes no static torque.
+    let at_standby = dynamics.torques(&model.standby, &[0.0; 6], &[0.0; 6]);
+    assert_torques_close(&at_standby, &want, "standby");
 }
 
 #[test]

@@ -129,6 +129,8 @@ def main():
     qs, qds, qdds = quintic(q0, q1, 0.3)
     tau = np.array([robot.rne(q, qd, qdd) for q, qd, qdd in zip(qs, qds, qdds)])
     energy = float(np.sum(np.abs(tau * qds)) * DT)  # eq. 3.2
+    # UR's customary standby; graspd's is this pose turned by pi about the base joint, which
+    # changes no static torque (gravity is along that axis).
     standby = np.array([0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0])
     static = robot.rne(standby, np.zeros(6), np.zeros(6))
 

@@ -26,7 +26,8 @@ pub struct Robot {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 16, max_items = 16)]
     pub camera_to_base: Option<Vec<f64>>,
-    /// Current joints (rad); default the standby pose (0, −π/2, π/2, −π/2, −π/2, 0).
+    /// Current joints (rad); default the standby pose (π, −π/2, π/2, −π/2, −π/2, 0), the tool
+    /// down over the default camera's workspace.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 6, max_items = 6)]
     pub joint_state: Option<Vec<f64>>,

@@ -80,6 +80,7 @@ pub struct Run {
     pub coverage: Option<f64>,
     pub angle_error_mean_deg: Option<f64>,
     pub effective_grasps_mean: Option<f64>,
+    /// Mean energy of eq. 3.2 over the grasps the evaluator judged successful.
     pub mean_energy_j: Option<f64>,
     /// Sum of the server's stages; and that sum without the robot stage.
     pub server_ms: f64,
@@ -242,7 +243,15 @@ async fn run_one(
         .find(|(k, _)| k == "10")
         .map(|(_, v)| *v)
         .context("the evaluation has no precision@10")?;
-    let energies: Vec<f64> = plan.grasps.iter().filter_map(|g| g.energy_j).collect();
+    // The paper reports the energy of the picks that succeed; a failed grasp is never executed
+    // to the end.
+    let energies: Vec<f64> = plan
+        .grasps
+        .iter()
+        .zip(&eval.verdicts)
+        .filter(|(_, v)| v.success)
+        .filter_map(|(g, _)| g.energy_j)
+        .collect();
     let server_ms: f64 = plan.timings_ms.sum();
     let robot_ms: f64 = plan
         .timings_ms

@@ -333,7 +333,7 @@ impl<'a> Report<'a> {
         )?;
         writeln!(
             out,
-            "| planner | noise | P@10 % | recall % | F1 % | AP % | pose angle error ° | energy per grasp J | plan ms |"
+            "| planner | noise | P@10 % | recall % | F1 % | AP % | pose angle error ° | energy per successful grasp J | plan ms |"
         )?;
         writeln!(out, "|---|---|---|---|---|---|---|---|---|")?;
         for &p in &self.planners {

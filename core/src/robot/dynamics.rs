@@ -137,7 +137,8 @@ mod tests {
 
     #[test]
     fn static_torques_at_standby_match_a_hand_computation() {
-        // At standby the upper arm is vertical and the forearm horizontal towards −x, so joint 3
+        // At (0, −π/2, π/2, −π/2, −π/2, 0), the standby turned by π about the base, the upper
+        // arm is vertical and the forearm horizontal towards −x, so joint 3
         // (axis z2 = −y0 through the elbow, x = 0) holds the forearm, the wrist and the gripper.
         // A weight (0, 0, −m g) at horizontal offset c_x from the elbow has moment
         // (c × F)·z2 = −m g c_x; the joint supplies the opposite, τ3 = Σ m g c_x. Offsets from
@@ -146,7 +147,16 @@ mod tests {
         //   link 4: frame 4 at x = −|a3|, z4 = −x0, com z = 0.01634     → −0.39225 − 0.01634
         //   link 5: frame 5 at x = −|a3| − d5, y5 = x0, com y = 0.0018  → −0.4869 + 0.0018
         //   link 6 and the gripper: on the flange axis                  → −0.4869
+        // Gravity is along the base axis, so the torques do not depend on joint 1.
         let m = RobotModel::ur5();
+        let facing_minus_x = [
+            0.0,
+            m.standby[1],
+            m.standby[2],
+            m.standby[3],
+            m.standby[4],
+            0.0,
+        ];
         let g = 9.81;
         let x_wrist2 = -0.39225 - 0.09465;
         let terms = [
@@ -157,7 +167,7 @@ mod tests {
         ];
         let tau3: Real = terms.iter().map(|(mass, x)| mass * g * x).sum();
         let zero = [0.0; 6];
-        let got = inverse_dynamics(&m, &m.standby, &zero, &zero);
+        let got = inverse_dynamics(&m, &facing_minus_x, &zero, &zero);
         assert!(
             (got[2] - tau3).abs() < 1e-9,
             "rnea {} vs hand {}",
@@ -166,6 +176,8 @@ mod tests {
         );
         // Joint 1 turns about the vertical: gravity gives it no torque.
         assert!(got[0].abs() < 1e-12);
+        let at_standby = inverse_dynamics(&m, &m.standby, &zero, &zero);
+        assert!((at_standby[2] - tau3).abs() < 1e-9);
     }
 
     #[test]

@@ -50,16 +50,16 @@ mod tests {
     }
 
     #[test]
-    fn standby_points_the_tool_down() {
+    fn standby_points_the_tool_down_over_the_workspace() {
         let m = RobotModel::ur5();
         let t = tcp_pose(&m, &m.standby);
         let z = t.rotation * Vector::z();
         assert!((z - Vector::new(0.0, 0.0, -1.0)).norm() < 1e-12, "{z}");
         let f = flange_pose(&m, &m.standby).translation.vector;
-        // Hand computation: upper arm vertical (z = d1 + |a2|), forearm horizontal towards −x
-        // (|a3|), wrist 2 one d5 further along −x, the flange one d6 below it; joint 4 offset d4
-        // towards −y.
-        let expected = Vector::new(-0.39225 - 0.09465, -0.10915, 0.089159 + 0.425 - 0.0823);
+        // Hand computation: upper arm vertical (z = d1 + |a2|), forearm horizontal towards +x
+        // (|a3|; joint 1 at π turns the DH chain's −x to +x), wrist 2 one d5 further along +x,
+        // the flange one d6 below it; joint 4 offset d4 towards +y.
+        let expected = Vector::new(0.39225 + 0.09465, 0.10915, 0.089159 + 0.425 - 0.0823);
         assert!((f - expected).norm() < 1e-12, "{f}");
         let tcp = t.translation.vector;
         assert!((tcp - (f - Vector::z() * 0.145)).norm() < 1e-12);

@@ -105,8 +105,11 @@ pub struct RobotModel {
     pub gravity: Vector,
 }
 
-/// UR5 standby pose (DESIGN.md §3): (0, −π/2, π/2, −π/2, −π/2, 0).
-pub const UR5_STANDBY: Joints = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
+/// UR5 standby pose (DESIGN.md §3): (π, −π/2, π/2, −π/2, −π/2, 0), the tool pointing down
+/// 0.29 m above (0.49, 0.11): over the workspace the default camera looks at (a table at +x,
+/// z ≈ 0.05). UR's customary (0, −π/2, π/2, −π/2, −π/2, 0) is the same pose turned by π about
+/// the base and holds the tool over −x, so that every pick would first swing the arm half a turn.
+pub const UR5_STANDBY: Joints = [PI, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
 
 /// Default joint acceleration limit: URScript `movej`'s default a = 1.4 rad/s² (Universal
 /// Robots, "The URScript Programming Language", CB3 3.x), a moderate value the real arm meets
