@@ -1,5 +1,5 @@
-//! `grasp-cli`: plans grasps for a cloud file, and evaluates grasps against a scene, against a
-//! running graspd, over REST or gRPC.
+//! `grasp-cli`: plans grasps for a cloud file, evaluates grasps against a scene and registers
+//! object models in a scene, against a running graspd, over REST or gRPC.
 //!
 //! The file's bytes are sent as they are (`ply_b64`, `pcd_b64`, or JSON points): the server
 //! parses PLY and PCD, so the CLI and the server cannot disagree about a format.
@@ -10,6 +10,7 @@ mod evaluate;
 mod load;
 mod output;
 mod quality;
+mod register;
 mod transport;
 
 use std::path::PathBuf;
@@ -38,6 +39,9 @@ enum Command {
     /// Score grasps (a JSON list, or a `plan --json` output) against a scene file
     /// (`graspd-scene/1`, e.g. examples/scene.json) or a cloud file, with `/evaluate`.
     Evaluate(EvaluateArgs),
+    /// Find an object model in a scene cloud (`/register`): a library model by id or an inline
+    /// model cloud; prints its pose, fit and task frame.
+    Register(register::RegisterArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -155,6 +159,9 @@ async fn main() -> ExitCode {
         Command::Plan(args) => transport::plan(&args)
             .await
             .and_then(|r| render(args.server.json, &r, output::table)),
+        Command::Register(args) => register::run(&args)
+            .await
+            .and_then(|r| render(args.server.json, &r, register::report)),
     };
     match output {
         Ok(text) => {
