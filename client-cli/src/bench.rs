@@ -6,16 +6,20 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 
 use crate::BenchArgs;
-use crate::transport;
+use crate::{progress, transport};
 
 /// Runs the warm-up and the measured requests, and formats the report.
 pub async fn run(args: &BenchArgs) -> Result<String> {
     if args.requests == 0 {
         bail!("--requests must be at least 1");
     }
+    let bar = progress::counter((args.warmup + args.requests) as u64, "requests", false);
+    bar.set_message("warm-up");
     for _ in 0..args.warmup {
         transport::plan(&args.plan).await?;
+        bar.inc(1);
     }
+    bar.set_message("measured");
     let mut round_trip_ms = Vec::with_capacity(args.requests);
     let mut server_ms = Vec::with_capacity(args.requests);
     let mut grasps = 0;
@@ -25,7 +29,9 @@ pub async fn run(args: &BenchArgs) -> Result<String> {
         round_trip_ms.push(start.elapsed().as_secs_f64() * 1e3);
         server_ms.push(response.timings_ms.sum());
         grasps = response.grasps.len();
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     let transport = if args.plan.server.grpc {
         "gRPC Plan"
     } else {

@@ -9,6 +9,7 @@ mod bench;
 mod evaluate;
 mod load;
 mod output;
+mod progress;
 mod quality;
 mod register;
 mod transport;

@@ -6,17 +6,16 @@
 mod report;
 pub mod target;
 
-use std::io::IsTerminal as _;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use indicatif::{ProgressBar, ProgressStyle};
-
 use report::{Recorder, Report, RunInfo};
 use target::Target;
+
+use crate::progress;
 
 /// Used when neither `--duration` nor `--requests` is given.
 const DEFAULT_DURATION: Duration = Duration::from_secs(10);
@@ -103,11 +102,17 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
         max_requests: args.requests,
     };
 
-    let progress = progress_bar(args, duration);
     let started = Instant::now();
-    let limit = match (args.requests, duration) {
-        (Some(n), _) => Limit::Requests(n),
-        (None, Some(d)) => Limit::Until(started + d),
+    // Requests done out of the count, or the clock's share of the duration; hidden with --json.
+    let (limit, bar) = match (args.requests, duration) {
+        (Some(n), _) => (
+            Limit::Requests(n),
+            progress::counter(n, "requests", args.json),
+        ),
+        (None, Some(d)) => (
+            Limit::Until(started + d),
+            progress::timer(d, "requests", args.json),
+        ),
         (None, None) => unreachable!("a duration is chosen when no request count is"),
     };
     let recorder = Arc::new(Mutex::new(Recorder::default()));
@@ -117,7 +122,7 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
         let mut connection = target.connect()?;
         let recorder = Arc::clone(&recorder);
         let sent = Arc::clone(&sent);
-        let progress = progress.clone();
+        let bar = bar.clone();
         workers.spawn(async move {
             while may_send(limit, &sent) {
                 let start = Instant::now();
@@ -128,11 +133,8 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
                     r.record(latency, outcome);
                     (r.ok(), r.failed())
                 };
-                match limit {
-                    Limit::Requests(_) => progress.inc(1),
-                    Limit::Until(_) => progress.set_position(started.elapsed().as_millis() as u64),
-                }
-                progress.set_message(format!("ok {ok}, failed {failed}"));
+                bar.inc(1);
+                bar.set_message(format!("ok {ok}, failed {failed}"));
             }
         });
     }
@@ -140,7 +142,7 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
         result.context("a load worker")?;
     }
     let elapsed = started.elapsed();
-    progress.finish_and_clear();
+    bar.finish_and_clear();
 
     let report = recorder
         .lock()
@@ -165,27 +167,6 @@ fn describe_request(args: &LoadArgs) -> String {
         (None, Some(c)) => format!("cloud {c}"),
         (None, None) => String::new(),
     }
-}
-
-/// A bar on a terminal's stderr (requests sent, or milliseconds of the duration); hidden with
-/// --json or when stderr is not a terminal, so reports stay clean in pipes and logs.
-fn progress_bar(args: &LoadArgs, duration: Option<Duration>) -> ProgressBar {
-    if args.json || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let (length, template) = match (args.requests, duration) {
-        (Some(n), _) => (n, "{bar:30} {pos}/{len} requests {msg}".to_owned()),
-        (None, Some(d)) => (
-            d.as_millis() as u64,
-            format!("{{bar:30}} {{elapsed}}/{}s {{msg}}", d.as_secs()),
-        ),
-        (None, None) => (0, "{msg}".to_owned()),
-    };
-    let bar = ProgressBar::new(length);
-    if let Ok(style) = ProgressStyle::with_template(&template) {
-        bar.set_style(style);
-    }
-    bar
 }
 
 fn write_report(args: &LoadArgs, report: &Report) -> Result<String> {

@@ -9,7 +9,6 @@
 mod manifest;
 mod report;
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -21,6 +20,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::evaluate::scene_from;
+use crate::progress;
 use crate::transport::rest_post;
 use manifest::{BenchmarkSet, Entry};
 
@@ -129,20 +129,17 @@ pub async fn run(args: &QualityArgs) -> Result<String> {
         .collect();
     let started = Instant::now();
     let mut runs = Vec::with_capacity(jobs.len());
-    for (i, (entry, planner, points)) in jobs.iter().enumerate() {
-        progress(
-            i,
-            jobs.len(),
-            started,
-            &format!("{} {planner} {points}", entry.id),
-        );
+    let bar = progress::counter(jobs.len() as u64, "runs", false);
+    for (entry, planner, points) in &jobs {
+        bar.set_message(format!("{} {planner} {points}", entry.id));
+        // On an error the bar is left where it stopped, above the error.
         let run = run_one(&mut set, args, entry, planner, *points)
             .await
             .with_context(|| format!("{} with {planner} at {points} points", entry.id))?;
+        bar.inc(1);
         runs.push(run);
     }
-    progress(jobs.len(), jobs.len(), started, "done");
-    eprintln!();
+    bar.finish_and_clear();
 
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
@@ -170,23 +167,6 @@ pub async fn run(args: &QualityArgs) -> Result<String> {
 /// The renders of Table 1 and Fig. 8: the unoccluded scenes at normal light.
 fn is_table1(e: &Entry) -> bool {
     e.noise == "normal" && e.group != "occlusion"
-}
-
-fn progress(done: usize, total: usize, started: Instant, what: &str) {
-    let width = 30;
-    let filled = (done * width).checked_div(total).unwrap_or(width);
-    let elapsed = started.elapsed().as_secs_f64();
-    let eta = if done == 0 {
-        String::from("-")
-    } else {
-        format!("{:.0} s", elapsed / done as f64 * (total - done) as f64)
-    };
-    eprint!(
-        "\r[{}{}] {done}/{total}  eta {eta:<7} {what:<40}",
-        "#".repeat(filled),
-        " ".repeat(width - filled)
-    );
-    let _ = std::io::stderr().flush();
 }
 
 async fn run_one(
