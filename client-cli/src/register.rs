@@ -11,11 +11,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 use grasp_api::pb;
-use grasp_api::proto::cloud::pb_cloud;
-use grasp_api::proto::geometry::pose_out;
-use grasp_api::proto::plane_out;
 use grasp_api::rest::{RegisterRequest, RegisterResponse, TaskFrame};
-use grasp_core::registration::{self as core, ModelSource, TableChoice};
+use grasp_core::registration as core;
 use serde_json::Value;
 
 use crate::ServerArgs;
@@ -61,7 +58,7 @@ pub async fn run(args: &RegisterArgs) -> Result<RegisterResponse> {
     let response = access
         .grpc_client(url)
         .await?
-        .register(access.authorize_grpc(grpc_request(&domain))?)
+        .register(access.authorize_grpc(pb::RegisterRequest::from(&domain))?)
         .await
         .map_err(|s| Access::refused(&s))?;
     RegisterResponse::try_from(response.into_inner())
@@ -113,43 +110,6 @@ fn from_file(path: &Path, cloud: Option<&Path>) -> Result<Value> {
             .insert("cloud".into(), cloud);
     }
     Ok(body)
-}
-
-/// The wire form of a domain registration request. Every field is sent explicitly, so the
-/// server's defaults cannot differ from the client's.
-fn grpc_request(request: &core::RegisterRequest) -> pb::RegisterRequest {
-    let core::RegisterRequest {
-        cloud,
-        model,
-        init_pose,
-        matching_epsilon,
-        icp_max_iterations,
-        icp_convergence,
-        table,
-        upright,
-        seed,
-    } = request;
-    let (table, no_table) = match table {
-        TableChoice::Estimate => (None, false),
-        TableChoice::Given(plane) => (Some(plane_out(plane)), false),
-        TableChoice::None => (None, true),
-    };
-    pb::RegisterRequest {
-        cloud: Some(pb_cloud(cloud)),
-        model: Some(match model {
-            ModelSource::Id(id) => pb::register_request::Model::ModelId(id.clone()),
-            ModelSource::Cloud(model) => pb::register_request::Model::ModelCloud(pb_cloud(model)),
-        }),
-        init_pose: init_pose.as_ref().map(pose_out),
-        matching_epsilon: Some(*matching_epsilon),
-        // Counts above u32::MAX cannot pass the server's limits; saturating keeps them refused.
-        icp_max_iterations: Some(u32::try_from(*icp_max_iterations).unwrap_or(u32::MAX)),
-        icp_convergence_m2: Some(*icp_convergence),
-        table,
-        no_table,
-        no_upright: !upright,
-        seed: *seed,
-    }
 }
 
 /// The human-readable report: the fit, the model → scene pose as a 4x4 matrix and the task
@@ -213,35 +173,6 @@ mod tests {
         Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../examples")
             .join(name)
-    }
-
-    #[test]
-    fn the_wire_request_converts_back_to_the_same_domain_request() {
-        let body = serde_json::json!({
-            // Values f32 holds exactly: the wire's points are f32.
-            "cloud": {"points": [[0.0, 0.0, 0.5], [0.125, 0.0, 0.5], [0.0, 0.125, 0.5]]},
-            "model_cloud": {"points": [[0.0, 0.0, 0.0], [0.125, 0.0, 0.0]]},
-            "init_pose": [1, 0, 0, 0.1, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1],
-            "matching_epsilon": 0.5,
-            "icp_max_iterations": 20,
-            "icp_convergence": 1e-8,
-            "table": {"normal": [0, 0, -1], "d": 0.625},
-            "no_upright": true,
-            "seed": 9,
-        });
-        let rest: RegisterRequest = serde_json::from_value(body).unwrap();
-        let domain = core::RegisterRequest::try_from(rest).unwrap();
-        let back = core::RegisterRequest::try_from(grpc_request(&domain)).unwrap();
-        assert_eq!(back, domain);
-
-        let alone: RegisterRequest = serde_json::from_value(serde_json::json!({
-            "cloud": {"points": [[0.0, 0.0, 0.5]]}, "model_id": "drawer_pull", "no_table": true,
-        }))
-        .unwrap();
-        let domain = core::RegisterRequest::try_from(alone).unwrap();
-        let wire = grpc_request(&domain);
-        assert!(wire.no_table && wire.table.is_none());
-        assert_eq!(core::RegisterRequest::try_from(wire).unwrap(), domain);
     }
 
     #[test]

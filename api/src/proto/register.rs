@@ -1,14 +1,15 @@
-//! `Register` conversions: wire request → core request, core response → wire response (the
-//! same validation as the REST shapes, through the shared helpers of [`crate::fields`]).
+//! `Register` conversions: wire request → core request (and back, for clients), core response →
+//! wire response (the same validation as the REST shapes, through the shared helpers of
+//! [`crate::fields`]).
 
 use grasp_core::cloud::io::CloudInput;
 use grasp_core::registration::{ModelSource, RegisterRequest, RegisterResponse, TableChoice};
 use grasp_core::{Error, Result};
 
-use super::cloud::cloud_input;
+use super::cloud::{cloud_input, pb_cloud};
 use super::geometry::{optional_pose_in, pose_out};
-use super::plane_in;
 use super::task::frame_out;
+use super::{plane_in, plane_out};
 use crate::pb;
 
 impl TryFrom<pb::RegisterRequest> for RegisterRequest {
@@ -87,5 +88,81 @@ impl From<&RegisterResponse> for pb::RegisterResponse {
             scene_points: *scene_points as u64,
             timings: super::stage_timings(timings),
         }
+    }
+}
+
+/// The wire form of a domain registration request, for clients. Every field is sent explicitly,
+/// so the server's defaults cannot differ from the client's.
+impl From<&RegisterRequest> for pb::RegisterRequest {
+    fn from(request: &RegisterRequest) -> Self {
+        let RegisterRequest {
+            cloud,
+            model,
+            init_pose,
+            matching_epsilon,
+            icp_max_iterations,
+            icp_convergence,
+            table,
+            upright,
+            seed,
+        } = request;
+        let (table, no_table) = match table {
+            TableChoice::Estimate => (None, false),
+            TableChoice::Given(plane) => (Some(plane_out(plane)), false),
+            TableChoice::None => (None, true),
+        };
+        pb::RegisterRequest {
+            cloud: Some(pb_cloud(cloud)),
+            model: Some(match model {
+                ModelSource::Id(id) => pb::register_request::Model::ModelId(id.clone()),
+                ModelSource::Cloud(model) => {
+                    pb::register_request::Model::ModelCloud(pb_cloud(model))
+                }
+            }),
+            init_pose: init_pose.as_ref().map(pose_out),
+            matching_epsilon: Some(*matching_epsilon),
+            // Counts above u32::MAX cannot pass the server's limits; saturating keeps them refused.
+            icp_max_iterations: Some(u32::try_from(*icp_max_iterations).unwrap_or(u32::MAX)),
+            icp_convergence_m2: Some(*icp_convergence),
+            table,
+            no_table,
+            no_upright: !upright,
+            seed: *seed,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rest;
+
+    #[test]
+    fn the_wire_request_converts_back_to_the_same_domain_request() {
+        let body = serde_json::json!({
+            // Values f32 holds exactly: the wire's points are f32.
+            "cloud": {"points": [[0.0, 0.0, 0.5], [0.125, 0.0, 0.5], [0.0, 0.125, 0.5]]},
+            "model_cloud": {"points": [[0.0, 0.0, 0.0], [0.125, 0.0, 0.0]]},
+            "init_pose": [1, 0, 0, 0.1, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1],
+            "matching_epsilon": 0.5,
+            "icp_max_iterations": 20,
+            "icp_convergence": 1e-8,
+            "table": {"normal": [0, 0, -1], "d": 0.625},
+            "no_upright": true,
+            "seed": 9,
+        });
+        let wire: rest::RegisterRequest = serde_json::from_value(body).unwrap();
+        let domain = RegisterRequest::try_from(wire).unwrap();
+        let back = RegisterRequest::try_from(pb::RegisterRequest::from(&domain)).unwrap();
+        assert_eq!(back, domain);
+
+        let alone: rest::RegisterRequest = serde_json::from_value(serde_json::json!({
+            "cloud": {"points": [[0.0, 0.0, 0.5]]}, "model_id": "drawer_pull", "no_table": true,
+        }))
+        .unwrap();
+        let domain = RegisterRequest::try_from(alone).unwrap();
+        let wire = pb::RegisterRequest::from(&domain);
+        assert!(wire.no_table && wire.table.is_none());
+        assert_eq!(RegisterRequest::try_from(wire).unwrap(), domain);
     }
 }
