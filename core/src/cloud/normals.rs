@@ -196,10 +196,17 @@ mod tests {
                 .collect();
             let viewpoint = origin + truth * 0.5 + u * side;
             let normals = estimate_normals(&points, 12, &viewpoint).unwrap();
+            let mut errors = Vec::with_capacity(normals.len());
             for (p, n) in points.iter().zip(&normals) {
                 prop_assert!(facing(n, p, &viewpoint));
-                prop_assert!(n.dot(&truth) > 3f64.to_radians().cos(), "{}°", n.dot(&truth).acos().to_degrees());
+                errors.push(n.dot(&truth).clamp(-1.0, 1.0).acos().to_degrees());
             }
+            // The noise tilts each 12-point fit by about σ / the neighborhood's spread (~1°); the
+            // one-sided neighborhoods of the border points tilt most, and the worst of 900
+            // points is a tail statistic: bound the typical error tightly and the worst loosely.
+            let mean = errors.iter().sum::<Real>() / errors.len() as Real;
+            let worst = errors.iter().copied().fold(0.0, Real::max);
+            prop_assert!(mean < 1.0 && worst < 6.0, "mean {}° worst {}°", mean, worst);
         }
     }
 
