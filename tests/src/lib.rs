@@ -282,3 +282,18 @@ pub fn assert_json_close(a: &Value, b: &Value, tol: f64, path: &str) {
         _ => assert_eq!(a, b, "{path}"),
     }
 }
+
+/// GETs `url`: status, content type, body.
+pub async fn http_get(url: &str) -> (u16, String, String) {
+    let r = reqwest::get(url)
+        .await
+        .unwrap_or_else(|e| panic!("GET {url}: {e}"));
+    let status = r.status().as_u16();
+    let ctype = r
+        .headers()
+        .get("content-type")
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or_default()
+        .to_owned();
+    (status, ctype, r.text().await.expect("body"))
+}

@@ -130,9 +130,10 @@ async fn a_request_file_is_sent_as_is_and_a_refusal_names_its_reason() {
         r#"{"model_id": "drawer_pull", "icp_max_iterations": 5, "seed": 3}"#,
     )
     .unwrap();
-    for (server, grpc) in [(&urls.http, false), (&urls.grpc, true)] {
+    // `--request FILE --cloud the drawer`, to `server`.
+    let args = |server: &String, grpc: bool| {
         let mut args = vec![
-            "--request".into(),
+            "--request".to_owned(),
             request.display().to_string(),
             "--cloud".into(),
             example("functional/drawer_pull.ply"),
@@ -142,7 +143,10 @@ async fn a_request_file_is_sent_as_is_and_a_refusal_names_its_reason() {
         if grpc {
             args.push("--grpc".into());
         }
-        let response = register_json(args).await;
+        args
+    };
+    for (server, grpc) in [(&urls.http, false), (&urls.grpc, true)] {
+        let response = register_json(args(server, grpc)).await;
         // The file's limit holds: three ICP passes (coarse, narrow, dense) of at most 5 steps
         // each, where the defaults take 42.
         assert!(
@@ -157,18 +161,7 @@ async fn a_request_file_is_sent_as_is_and_a_refusal_names_its_reason() {
     )
     .unwrap();
     for (server, grpc, status) in [(&urls.http, false, "404"), (&urls.grpc, true, "NotFound")] {
-        let mut args = vec![
-            "--request".into(),
-            request.display().to_string(),
-            "--cloud".into(),
-            example("functional/drawer_pull.ply"),
-            "--server".into(),
-            server.clone(),
-        ];
-        if grpc {
-            args.push("--grpc".into());
-        }
-        let output = grasp_cli(args).await;
+        let output = grasp_cli(args(server, grpc)).await;
         assert!(!output.status.success(), "an unknown model was registered");
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert!(

@@ -3,24 +3,9 @@
 
 use std::net::SocketAddr;
 
-use grasp_e2e::{assert_valid_plan_works, rest_plan, server, start_in_process};
+use grasp_e2e::{assert_valid_plan_works, http_get, rest_plan, server, start_in_process};
 
 const OPENMETRICS: &str = "application/openmetrics-text; version=1.0.0; charset=utf-8";
-
-/// GETs `url`: status, content type, body.
-async fn get(url: &str) -> (u16, String, String) {
-    let r = reqwest::get(url)
-        .await
-        .unwrap_or_else(|e| panic!("GET {url}: {e}"));
-    let status = r.status().as_u16();
-    let ctype = r
-        .headers()
-        .get("content-type")
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or_default()
-        .to_owned();
-    (status, ctype, r.text().await.expect("body"))
-}
 
 /// The value of the first sample whose line starts with `prefix`.
 fn value(text: &str, prefix: &str) -> Option<f64> {
@@ -35,7 +20,7 @@ async fn plans_over_both_transports_show_their_stages_next_to_build_model_and_pr
     assert_valid_plan_works(&s).await;
     let (status, _) = rest_plan(&s, "{").await;
     assert_eq!(status, 400);
-    let (status, ctype, text) = get(&s.metrics_url()).await;
+    let (status, ctype, text) = http_get(&s.metrics_url()).await;
     assert_eq!(status, 200);
     assert_eq!(ctype, OPENMETRICS);
     assert!(text.ends_with("# EOF\n"), "{text}");
@@ -100,7 +85,7 @@ async fn a_metrics_address_serves_metrics_there_and_not_on_the_rest_port() {
     let metrics = s.metrics.clone().expect("a metrics address");
     assert_valid_plan_works(&s).await;
 
-    let (status, ctype, text) = get(&format!("{metrics}/metrics")).await;
+    let (status, ctype, text) = http_get(&format!("{metrics}/metrics")).await;
     assert_eq!((status, ctype.as_str()), (200, OPENMETRICS), "{text}");
     assert!(
         text.contains("graspd_stage_duration_seconds_bucket{"),
@@ -111,11 +96,11 @@ async fn a_metrics_address_serves_metrics_there_and_not_on_the_rest_port() {
         "{text}"
     );
 
-    let (status, _, body) = get(&format!("{}/metrics", s.http)).await;
+    let (status, _, body) = http_get(&format!("{}/metrics", s.http)).await;
     assert_eq!(status, 404, "{body}");
     let body: serde_json::Value = serde_json::from_str(&body).expect("the JSON error body");
     assert_eq!(body["error"]["code"], "no_route");
     // The metrics address serves nothing else.
-    let (status, _, _) = get(&format!("{metrics}/healthz")).await;
+    let (status, _, _) = http_get(&format!("{metrics}/healthz")).await;
     assert_eq!(status, 404);
 }

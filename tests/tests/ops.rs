@@ -1,6 +1,6 @@
 //! Operational endpoints: liveness, readiness, metrics, gRPC health and reflection, the contract.
 
-use grasp_e2e::{rest_plan, server};
+use grasp_e2e::{http_get, rest_plan, server};
 use tokio_stream::StreamExt;
 use tonic_health::pb::HealthCheckRequest;
 use tonic_health::pb::health_check_response::ServingStatus;
@@ -11,18 +11,7 @@ use tonic_reflection::pb::v1::server_reflection_request::MessageRequest;
 use tonic_reflection::pb::v1::server_reflection_response::MessageResponse;
 
 async fn get(path: &str) -> (u16, String, String) {
-    let s = server();
-    let r = reqwest::get(format!("{}{path}", s.http))
-        .await
-        .expect("GET");
-    let status = r.status().as_u16();
-    let ctype = r
-        .headers()
-        .get("content-type")
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or_default()
-        .to_owned();
-    (status, ctype, r.text().await.expect("body"))
+    http_get(&format!("{}{path}", server().http)).await
 }
 
 #[tokio::test]
