@@ -57,6 +57,8 @@ pub enum Error {
         what: &'static str,
         name: String,
         expected: String,
+        /// The request field that named it, once the caller knows it ([`Error::at`]).
+        field: Option<String>,
     },
     #[error("{what} is not supported: {reason}")]
     Unsupported { what: String, reason: String },
@@ -118,7 +120,27 @@ impl Error {
     pub fn field(&self) -> Option<&str> {
         match self {
             Error::InvalidArgument { field, .. } => Some(field),
+            Error::Unknown { field, .. } => field.as_deref(),
             _ => None,
+        }
+    }
+
+    /// The same error, naming `field` as the request field of an unknown name (the parser of a
+    /// name does not know which field held it); other errors are returned as they are.
+    pub fn at(self, field: impl Into<String>) -> Self {
+        match self {
+            Error::Unknown {
+                what,
+                name,
+                expected,
+                field: None,
+            } => Error::Unknown {
+                what,
+                name,
+                expected,
+                field: Some(field.into()),
+            },
+            other => other,
         }
     }
 

@@ -65,6 +65,7 @@ macro_rules! named_enum {
                         what: $what,
                         name: s.to_owned(),
                         expected: $name::ALL.map($name::as_str).join(", "),
+                        field: None,
                     })
             }
         }

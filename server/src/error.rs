@@ -304,6 +304,7 @@ mod tests {
             what: "planner",
             name: name.clone(),
             expected: "network, geometric".into(),
+            field: None,
         });
         assert!(
             e.message().len() < MAX_MESSAGE_BYTES + 64,

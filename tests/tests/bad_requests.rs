@@ -178,6 +178,8 @@ async fn malformed_json() {
     let (code, message) = rest_error(status, &body, 400);
     assert_eq!(code, "invalid_request");
     assert_words(&message, &["cloud.points", "length 2"]);
+    // The path of the value at fault, as serde met it.
+    assert_eq!(body["error"]["field"], "cloud.points[0]", "{body}");
     // The gRPC analog of a malformed body is a cloud that is not x, y, z triples.
     let r = grpc_plan(
         &s,
@@ -202,6 +204,7 @@ async fn unknown_task_name() {
     let (status, body) = rest_plan(&s, body.to_string()).await;
     let (code, message) = rest_error(status, &body, 400);
     assert_eq!(code, "unknown_name");
+    assert_eq!(body["error"]["field"], "task.kind", "{body}");
     let names = [
         "open_sesame",
         "pick",

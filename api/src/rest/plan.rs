@@ -234,7 +234,7 @@ impl TryFrom<PlanRequest> for core::PlanRequest {
             request.max_grasps = n as usize;
         }
         if let Some(p) = planner {
-            request.planner = p.parse()?;
+            request.planner = p.parse().map_err(|e: Error| e.at("planner"))?;
         }
         if let Some(n) = num_points {
             request.num_points = n as usize;

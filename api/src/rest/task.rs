@@ -66,7 +66,9 @@ impl Task {
             frame,
         } = self;
         // An explicit empty name is an error over REST (the empty string is proto3's unset).
-        let kind = kind.parse()?;
+        let kind = kind
+            .parse()
+            .map_err(|e: grasp_core::Error| e.at("task.kind"))?;
         let frame = match frame {
             Some(TaskFrameInput {
                 origin,
@@ -84,7 +86,10 @@ impl Task {
             theta_max_deg,
             tau_min_nm,
             applied_force_n,
-            force_axis: force_axis.map(|a| a.parse()).transpose()?,
+            force_axis: force_axis
+                .map(|a| a.parse())
+                .transpose()
+                .map_err(|e: grasp_core::Error| e.at("task.force_axis"))?,
             frame,
         };
         Ok((kind, params))

@@ -213,6 +213,7 @@ impl Scene {
                     what: "scene frame",
                     name: other.into(),
                     expected: "table, camera".into(),
+                    field: Some("frame".into()),
                 });
             }
         };

@@ -89,6 +89,7 @@ impl FromStr for TaskKind {
             what: "task",
             name: s.to_owned(),
             expected: TaskKind::ALL.map(TaskKind::as_str).join(", "),
+            field: None,
         })
     }
 }

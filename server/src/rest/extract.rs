@@ -15,7 +15,6 @@
 use std::time::Duration;
 
 use axum::body::{Body, Bytes};
-use axum::extract::rejection::JsonRejection;
 use axum::extract::{FromRequest, Request};
 use axum::http::{HeaderMap, header};
 use http_body_util::BodyExt;
@@ -40,10 +39,14 @@ pub struct DeferredJson<T> {
 }
 
 impl<T: DeserializeOwned> DeferredJson<T> {
+    /// The body as `T`; a value of the wrong shape is refused naming its path
+    /// (`robot.joint_state[2]`) in the message and the error body's `field`.
     pub fn parse(&self) -> Result<T, ServiceError> {
-        axum::Json::<T>::from_bytes(&self.bytes)
-            .map(|axum::Json(value)| value)
-            .map_err(json_error)
+        let mut json = serde_json::Deserializer::from_slice(&self.bytes);
+        let value = serde_path_to_error::deserialize(&mut json).map_err(json_error)?;
+        json.end()
+            .map_err(|e| invalid("malformed_json", format!("after the JSON value: {e}")))?;
+        Ok(value)
     }
 }
 
@@ -158,13 +161,17 @@ pub(super) async fn drain(mut body: Body, budget: usize) {
     .await;
 }
 
-fn json_error(rejection: JsonRejection) -> ServiceError {
-    match rejection {
-        JsonRejection::JsonSyntaxError(e) => invalid("malformed_json", e.body_text()),
-        JsonRejection::JsonDataError(e) => invalid("invalid_request", e.body_text()),
-        // `JsonRejection` is non-exhaustive; `from_bytes` produces only the two above.
-        other => invalid("invalid_request", other.body_text()),
+fn json_error(e: serde_path_to_error::Error<serde_json::Error>) -> ServiceError {
+    let path = e.path().to_string();
+    let e = e.into_inner();
+    if e.is_syntax() || e.is_eof() || e.is_io() {
+        return invalid("malformed_json", format!("malformed JSON: {e}"));
     }
+    // The root's path is ".": a wrong top-level value names no field.
+    if path == "." {
+        return invalid("invalid_request", format!("invalid request body: {e}"));
+    }
+    invalid("invalid_request", format!("invalid {path}: {e}")).with_field(path)
 }
 
 #[cfg(test)]

@@ -74,7 +74,9 @@ async fn wrong_field_type_names_the_path() {
     assert_eq!(status, StatusCode::BAD_REQUEST);
     let (code, message) = error_of(&body);
     assert_eq!(code, "invalid_request");
-    assert!(message.contains("cloud.points"), "{message}");
+    assert!(message.contains("cloud.points[0]"), "{message}");
+    let body: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(body["error"]["field"], "cloud.points[0]");
 }
 
 #[tokio::test]
