@@ -5,5 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The end-to-end tests run the grasp-cli binary, which `cargo test` builds only as a test harness.
-cargo build --workspace --bins --locked
+# All targets, not just the binaries: `--bins` alone resolves the dependencies' features without
+# the dev-dependencies and so builds them a second time beside what `cargo test` needs.
+cargo build --workspace --all-targets --locked
 cargo test --workspace --locked "$@"
