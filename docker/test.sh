@@ -95,7 +95,9 @@ concurrency=4
 load http://lb:8080 --concurrency "$concurrency" --duration 12 >"$GRASPD_REPORT_DIR/kill.json" &
 load_pid=$!
 sleep 4
-victim=$(replicas | head -n 1)
+# sed reads to the end: `head` would close the pipe early, and the SIGPIPE compose may then get
+# fails the assignment under pipefail and ends the script without a word.
+victim=$(replicas | sed -n 1p)
 victim_ip=$(docker inspect -f '{{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}' "$victim")
 docker kill -s KILL "$victim" >/dev/null
 killed_at=$(date -u +%s)
