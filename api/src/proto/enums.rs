@@ -20,6 +20,9 @@ pub trait WireEnum: Sized + Copy {
     /// The proto value (as prost carries it).
     fn to_wire(self) -> i32;
 
+    /// The wire name REST carries (`door_handle`).
+    fn name(self) -> &'static str;
+
     /// The core value of a request's field: `None` for `*_UNSPECIFIED`, an InvalidArgument
     /// naming `field` for a number this build does not know.
     fn from_wire(field: &str, raw: i32) -> Result<Option<Self>>;
@@ -33,6 +36,11 @@ pub trait WireEnum: Sized + Copy {
             )
         })
     }
+
+    /// A response's value as its REST name.
+    fn response_name(field: &str, raw: i32) -> Result<String> {
+        Self::from_response(field, raw).map(|v| v.name().to_owned())
+    }
 }
 
 macro_rules! wire_enums {
@@ -44,6 +52,10 @@ macro_rules! wire_enums {
                 let name = format!("{}{}", $prefix, self.as_str().to_ascii_uppercase());
                 // Every core name has its proto value (the tests check each one).
                 pb::$pb::from_str_name(&name).map_or(0, |v| v as i32)
+            }
+
+            fn name(self) -> &'static str {
+                self.as_str()
             }
 
             fn from_wire(field: &str, raw: i32) -> Result<Option<Self>> {

@@ -103,9 +103,7 @@ fn verdict(v: pb::Verdict) -> Result<Verdict> {
     } = v;
     Ok(Verdict {
         success,
-        reason: VerdictReason::from_response("verdicts.reason", reason)?
-            .as_str()
-            .to_owned(),
+        reason: VerdictReason::response_name("verdicts.reason", reason)?,
         quality_mu,
         min_mu,
         contacts: contacts.into_iter().map(contact).collect::<Result<_>>()?,

@@ -67,9 +67,7 @@ impl TryFrom<pb::TrajectorySegment> for TrajectorySegment {
             last_sample,
         } = value;
         Ok(TrajectorySegment {
-            kind: SegmentKind::from_response("trajectory.segments.kind", kind)?
-                .as_str()
-                .to_owned(),
+            kind: SegmentKind::response_name("trajectory.segments.kind", kind)?,
             start_s,
             end_s,
             first_sample,
@@ -258,9 +256,7 @@ impl TryFrom<pb::PlanTaskFrame> for PlanTaskFrame {
             rotation_axis: rotation_axis
                 .map(|a| vector("task_frame.rotation_axis", Some(a)))
                 .transpose()?,
-            source: FrameSource::from_response("task_frame.source", source)?
-                .as_str()
-                .to_owned(),
+            source: FrameSource::response_name("task_frame.source", source)?,
         })
     }
 }
@@ -279,9 +275,7 @@ impl TryFrom<pb::RejectedGrasp> for RejectedGrasp {
             pose: pose_matrix("rejected_grasps.pose", pose)?,
             width: width_m,
             score,
-            reason: RejectReason::from_response("rejected_grasps.reason", reason)?
-                .as_str()
-                .to_owned(),
+            reason: RejectReason::response_name("rejected_grasps.reason", reason)?,
         })
     }
 }
