@@ -368,6 +368,8 @@ components:
             items:
               type: number
               format: double
+            maxItems: 3
+            minItems: 3
           description: |-
             One outward unit normal per entry of `points` (only with `points`); PLY, PCD and
             PointCloud2 carry theirs in their own fields.
@@ -394,12 +396,52 @@ components:
             items:
               type: number
               format: double
+            maxItems: 3
+            minItems: 3
+          minItems: 1
         points_b64:
           type:
           - string
           - 'null'
           description: Base64 of little-endian f32 x, y, z, x, y, z, ...
       additionalProperties: false
+      oneOf:
+      - properties:
+          points:
+            not:
+              type: 'null'
+        required:
+        - points
+      - properties:
+          points_b64:
+            not:
+              type: 'null'
+        required:
+        - points_b64
+      - properties:
+          ply_b64:
+            not:
+              type: 'null'
+        required:
+        - ply_b64
+      - properties:
+          pcd_b64:
+            not:
+              type: 'null'
+        required:
+        - pcd_b64
+      - properties:
+          pointcloud2:
+            not:
+              type: 'null'
+        required:
+        - pointcloud2
+      - properties:
+          depth:
+            not:
+              type: 'null'
+        required:
+        - depth
     CloudStats:
       type: object
       description: Points kept by each preprocessing stage.
@@ -539,6 +581,84 @@ components:
           format: int32
           minimum: 0
       additionalProperties: false
+      allOf:
+      - oneOf:
+        - properties:
+            png_b64:
+              not:
+                type: 'null'
+          required:
+          - png_b64
+        - properties:
+            u16_b64:
+              not:
+                type: 'null'
+          required:
+          - u16_b64
+        - properties:
+            f32_b64:
+              not:
+                type: 'null'
+          required:
+          - f32_b64
+      - oneOf:
+        - allOf:
+          - not:
+              properties:
+                camera_info:
+                  not:
+                    type: 'null'
+              required:
+              - camera_info
+          properties:
+            cx:
+              type: number
+            cy:
+              type: number
+            fx:
+              type: number
+            fy:
+              type: number
+          required:
+          - fx
+          - fy
+          - cx
+          - cy
+        - allOf:
+          - not:
+              properties:
+                fx:
+                  not:
+                    type: 'null'
+              required:
+              - fx
+          - not:
+              properties:
+                fy:
+                  not:
+                    type: 'null'
+              required:
+              - fy
+          - not:
+              properties:
+                cx:
+                  not:
+                    type: 'null'
+              required:
+              - cx
+          - not:
+              properties:
+                cy:
+                  not:
+                    type: 'null'
+              required:
+              - cy
+          properties:
+            camera_info:
+              not:
+                type: 'null'
+          required:
+          - camera_info
     ErrorBody:
       type: object
       description: 'Every error response: `{"error": {"code", "message"}}`.'
@@ -720,6 +840,25 @@ components:
           - $ref: '#/components/schemas/Shape'
             description: A shape as scene files write it.
       additionalProperties: false
+      oneOf:
+      - properties:
+          mesh:
+            not:
+              type: 'null'
+        required:
+        - mesh
+      - properties:
+          object_id:
+            not:
+              type: 'null'
+        required:
+        - object_id
+      - properties:
+          shape:
+            not:
+              type: 'null'
+        required:
+        - shape
     EvalScene:
       type: object
       required:
@@ -781,6 +920,19 @@ components:
               With `cloud` only: its table plane (points within 8 mm of it are the table). With a
               scene, the table is `scene.table`.
       additionalProperties: false
+      oneOf:
+      - properties:
+          scene:
+            not:
+              type: 'null'
+        required:
+        - scene
+      - properties:
+          cloud:
+            not:
+              type: 'null'
+        required:
+        - cloud
     EvaluateResponse:
       type: object
       description: '`/evaluate` response.'
@@ -1534,6 +1686,8 @@ components:
         d:
           type: number
           format: double
+          maximum: 1000000.0
+          minimum: -1000000.0
         normal:
           type: array
           items:
@@ -1541,6 +1695,11 @@ components:
             format: double
           maxItems: 3
           minItems: 3
+          description: Any length; some component beyond 1e-9 in size (not the zero vector).
+          not:
+            items:
+              maximum: 1e-9
+              minimum: -1e-9
       additionalProperties: false
     PointCloud2:
       type: object
@@ -1678,6 +1837,19 @@ components:
           - $ref: '#/components/schemas/Plane'
             description: The table plane (n·p + d = 0) when known; otherwise estimated, unless `no_table`.
       additionalProperties: false
+      oneOf:
+      - properties:
+          model_id:
+            not:
+              type: 'null'
+        required:
+        - model_id
+      - properties:
+          model_cloud:
+            not:
+              type: 'null'
+        required:
+        - model_cloud
     RegisterResponse:
       type: object
       required:

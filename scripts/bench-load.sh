@@ -60,15 +60,18 @@ peak_rss_kb=$(awk '/VmHWM/ {print $2}' "/proc/${server_pid}/status")
 python3 - "$out" "$cloud" "$duration" "$peak_rss_kb" "$concurrency" <<'PY'
 import json, pathlib, sys
 out, cloud, duration, rss_kb, conc = sys.argv[1:6]
-rows = ["| transport | concurrency | plans/s | p50 ms | p90 ms | p99 ms | statuses |",
-        "| --- | --- | --- | --- | --- | --- | --- |"]
+rows = ["| transport | concurrency | plans/s | p50 ms | p90 ms | p99 ms | statuses | refused: with Retry-After, p99 ms |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 for transport in ("rest", "grpc"):
     for c in conc.split():
         r = json.loads(pathlib.Path(out, f"{transport}-c{c}.json").read_text())
         lat = r["latency_ms"]
         statuses = ", ".join(f"{k}: {v}" for k, v in sorted(r["statuses"].items()))
+        refused = r.get("refused")
+        refused = (f"{refused['with_retry_after']} of {refused['count']}, "
+                   f"{refused['latency_ms']['p99']:.1f}") if refused else "none"
         rows.append(f"| {transport} | {c} | {r['ok_per_s']:.1f} | {lat['p50']:.1f} | "
-                    f"{lat['p90']:.1f} | {lat['p99']:.1f} | {statuses} |")
+                    f"{lat['p90']:.1f} | {lat['p99']:.1f} | {statuses} | {refused} |")
 rows.append("")
 rows.append(f"Cloud `{cloud}`, {duration} s per row, server peak RSS {int(rss_kb) / 1024:.0f} MB.")
 pathlib.Path(out, "table.md").write_text("\n".join(rows) + "\n")

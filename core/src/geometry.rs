@@ -13,17 +13,39 @@ pub struct Plane {
 }
 
 impl Plane {
+    /// Normals whose every component is within this of zero are taken for the zero vector.
+    pub const MIN_NORMAL_COMPONENT: Real = 1e-9;
+    /// The largest |d| accepted: with the smallest normal, a plane 10¹⁵ m away, far beyond any
+    /// scene and still finite after normalizing.
+    pub const MAX_OFFSET: Real = 1e6;
+
+    /// The plane n·p + d = 0 for any finite `normal` with a component beyond
+    /// [`Self::MIN_NORMAL_COMPONENT`] in size and |d| ≤ [`Self::MAX_OFFSET`], rescaled to a unit
+    /// normal. The rules are per number, not on |n|, so that the REST contract can state them
+    /// exactly; dividing by the largest component before normalizing keeps |n| finite for
+    /// components near `f64::MAX`.
     pub fn new(normal: Vector, d: Real) -> Result<Self> {
-        let norm = normal.norm();
-        if !(norm.is_finite() && norm > 1e-9 && d.is_finite()) {
+        let largest = normal.amax();
+        if !(normal.iter().all(|v| v.is_finite())
+            && largest > Self::MIN_NORMAL_COMPONENT
+            && d.abs() <= Self::MAX_OFFSET)
+        {
             return Err(Error::invalid(
                 "plane",
-                format!("normal must be a finite non-zero vector and d finite (|n| = {norm})"),
+                format!(
+                    "normal must be finite with a component beyond {:e} in size, and |d| at most \
+                     {:e} (normal {:?}, d {d})",
+                    Self::MIN_NORMAL_COMPONENT,
+                    Self::MAX_OFFSET,
+                    normal.as_slice()
+                ),
             ));
         }
+        let scaled = normal / largest;
+        let norm = scaled.norm();
         Ok(Self {
-            normal: UnitVector::new_unchecked(normal / norm),
-            d: d / norm,
+            normal: UnitVector::new_unchecked(scaled / norm),
+            d: d / largest / norm,
         })
     }
 
@@ -151,6 +173,35 @@ pub fn shape_distance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_plane_takes_any_normal_with_a_component_beyond_the_minimum() {
+        let tiny = Plane::MIN_NORMAL_COMPONENT;
+        for normal in [
+            Vector::new(0.0, 0.0, 2.0 * tiny),
+            Vector::new(f64::MAX, f64::MAX, -f64::MAX),
+            Vector::new(-3.0, 4.0, 0.0),
+        ] {
+            let plane = Plane::new(normal, -Plane::MAX_OFFSET).unwrap();
+            assert!((plane.normal.norm() - 1.0).abs() < 1e-12);
+            assert!(plane.d.is_finite() && plane.d < 0.0);
+            let direction = (normal / normal.amax()).normalize();
+            assert!(plane.normal.dot(&direction) > 1.0 - 1e-12);
+        }
+        let plane = Plane::new(Vector::new(0.0, 0.0, 2.0), 1.0).unwrap();
+        assert_eq!((plane.normal.into_inner(), plane.d), (Vector::z(), 0.5));
+    }
+
+    #[test]
+    fn a_plane_refuses_a_zero_or_non_finite_normal_and_a_far_offset() {
+        let tiny = Plane::MIN_NORMAL_COMPONENT;
+        assert!(Plane::new(Vector::new(tiny, -tiny, tiny), 0.0).is_err());
+        assert!(Plane::new(Vector::zeros(), 0.0).is_err());
+        assert!(Plane::new(Vector::new(f64::NAN, 0.0, 1.0), 0.0).is_err());
+        assert!(Plane::new(Vector::new(f64::INFINITY, 0.0, 1.0), 0.0).is_err());
+        assert!(Plane::new(Vector::z(), 1.0001 * Plane::MAX_OFFSET).is_err());
+        assert!(Plane::new(Vector::z(), f64::NAN).is_err());
+    }
 
     #[test]
     fn plane_signed_distance_and_facing() {

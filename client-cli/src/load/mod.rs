@@ -1,7 +1,11 @@
-//! `grasp-cli bench load`: a closed-loop load generator. `--concurrency` workers each send the
-//! next request as soon as their previous one is answered, for `--duration` or until
-//! `--requests` have been sent, over REST or gRPC; the report gives the throughput, the count of
-//! each status and the latency percentiles of the successful requests.
+//! `grasp-cli bench load`: a load generator over REST or gRPC, for `--duration` or until
+//! `--requests` have been sent. Closed loop by default: `--concurrency` workers each send the next
+//! request as soon as their previous one is answered. Open loop with `--rate`: requests start on
+//! a fixed schedule, at most `--concurrency` in flight, and each latency counts from its
+//! scheduled start, so a server that falls behind shows as latency instead of slowing the
+//! generator down (the coordinated omission a closed loop has). The report gives the
+//! throughput, the count of each status and the latency percentiles of the successful and of
+//! the refused requests.
 
 mod report;
 pub mod target;
@@ -29,9 +33,14 @@ pub struct LoadArgs {
     /// A cloud file (.ply, .pcd, .json) that becomes the request's `cloud`.
     #[arg(long)]
     pub cloud: Option<PathBuf>,
-    /// Requests in flight at once (closed loop: one per worker).
+    /// Requests in flight at once (closed loop: one per worker); with --rate, the most in
+    /// flight at once.
     #[arg(long, default_value_t = 1)]
     pub concurrency: usize,
+    /// Start this many requests per second on a fixed schedule (open loop) instead of one as
+    /// each answer arrives.
+    #[arg(long)]
+    pub rate: Option<f64>,
     /// Run this long, in seconds (default 10 when --requests is not given); requests in flight
     /// at the end are waited for and counted.
     #[arg(long, value_parser = grasp_api::fields::parse_seconds, conflicts_with = "requests")]
@@ -71,6 +80,11 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
     if args.concurrency == 0 {
         bail!("--concurrency must be at least 1");
     }
+    if let Some(rate) = args.rate
+        && !(rate.is_finite() && rate > 0.0)
+    {
+        bail!("--rate must be a positive number of requests per second");
+    }
     if args.requests == Some(0) {
         bail!("--requests must be at least 1");
     }
@@ -98,6 +112,7 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
         server: server.to_owned(),
         request: describe_request(args),
         concurrency: args.concurrency,
+        rate_per_s: args.rate,
         duration_s: duration.map(|d| d.as_secs_f64()),
         max_requests: args.requests,
     };
@@ -117,6 +132,11 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
     };
     let recorder = Arc::new(Mutex::new(Recorder::default()));
     let sent = Arc::new(AtomicU64::new(0));
+    let schedule = Schedule {
+        limit,
+        started,
+        rate: args.rate,
+    };
     let mut workers = tokio::task::JoinSet::new();
     for _ in 0..args.concurrency {
         let mut connection = target.connect()?;
@@ -124,8 +144,8 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
         let sent = Arc::clone(&sent);
         let bar = bar.clone();
         workers.spawn(async move {
-            while may_send(limit, &sent) {
-                let start = Instant::now();
+            while let Some(start) = schedule.next_start(&sent) {
+                tokio::time::sleep_until(start.into()).await;
                 let outcome = connection.send().await;
                 let latency = start.elapsed();
                 let (ok, failed) = {
@@ -151,11 +171,33 @@ pub async fn run(args: &LoadArgs) -> Result<String> {
     write_report(args, &report)
 }
 
-/// Claims the next request of a run, or says the run is over.
-fn may_send(limit: Limit, sent: &AtomicU64) -> bool {
-    match limit {
-        Limit::Until(end) => Instant::now() < end,
-        Limit::Requests(n) => sent.fetch_add(1, Ordering::Relaxed) < n,
+/// When requests start.
+#[derive(Debug, Clone, Copy)]
+struct Schedule {
+    limit: Limit,
+    started: Instant,
+    /// Requests per second for an open loop; `None` for a closed one.
+    rate: Option<f64>,
+}
+
+impl Schedule {
+    /// Claims the next request of a run and says when it is due (now, in a closed loop), or
+    /// `None` when the run is over.
+    fn next_start(&self, sent: &AtomicU64) -> Option<Instant> {
+        let Some(rate) = self.rate else {
+            let more = match self.limit {
+                Limit::Until(end) => Instant::now() < end,
+                Limit::Requests(n) => sent.fetch_add(1, Ordering::Relaxed) < n,
+            };
+            return more.then(Instant::now);
+        };
+        let k = sent.fetch_add(1, Ordering::Relaxed);
+        let due = self.started + Duration::from_secs_f64(k as f64 / rate);
+        let more = match self.limit {
+            Limit::Until(end) => due < end,
+            Limit::Requests(n) => k < n,
+        };
+        more.then_some(due)
     }
 }
 
@@ -181,11 +223,20 @@ fn write_report(args: &LoadArgs, report: &Report) -> Result<String> {
 mod tests {
     use super::*;
 
+    fn closed(limit: Limit) -> Schedule {
+        Schedule {
+            limit,
+            started: Instant::now(),
+            rate: None,
+        }
+    }
+
     #[test]
     fn a_request_count_is_claimed_exactly_once_per_request() {
         let sent = AtomicU64::new(0);
+        let schedule = closed(Limit::Requests(4));
         let claimed = (0..10)
-            .filter(|_| may_send(Limit::Requests(4), &sent))
+            .filter(|_| schedule.next_start(&sent).is_some())
             .count();
         assert_eq!(claimed, 4);
     }
@@ -193,11 +244,35 @@ mod tests {
     #[test]
     fn a_duration_ends_at_its_deadline() {
         let sent = AtomicU64::new(0);
-        assert!(may_send(
-            Limit::Until(Instant::now() + Duration::from_secs(60)),
-            &sent
-        ));
-        assert!(!may_send(Limit::Until(Instant::now()), &sent));
+        let later = closed(Limit::Until(Instant::now() + Duration::from_secs(60)));
+        assert!(later.next_start(&sent).is_some());
+        assert!(
+            closed(Limit::Until(Instant::now()))
+                .next_start(&sent)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn an_open_loop_schedules_starts_at_the_rate_until_the_limit() {
+        let started = Instant::now();
+        let schedule = Schedule {
+            limit: Limit::Until(started + Duration::from_millis(1000)),
+            started,
+            rate: Some(4.0),
+        };
+        let sent = AtomicU64::new(0);
+        let starts: Vec<Duration> =
+            std::iter::from_fn(|| schedule.next_start(&sent).map(|t| t - started)).collect();
+        let ms: Vec<u128> = starts.iter().map(Duration::as_millis).collect();
+        // Due times do not depend on when they are claimed: 4/s for 1 s is 0, 250, 500, 750 ms.
+        assert_eq!(ms, vec![0, 250, 500, 750]);
+        let counted = Schedule {
+            limit: Limit::Requests(3),
+            ..schedule
+        };
+        let sent = AtomicU64::new(0);
+        assert_eq!(std::iter::from_fn(|| counted.next_start(&sent)).count(), 3);
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! What a load run measured: the latency histogram of answered requests, the count of each
-//! status, and the report (JSON and text) made from them.
+//! What a load run measured: the latency histograms of successful and of refused requests, the
+//! count of each status, and the report (JSON and text) made from them.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -22,6 +22,11 @@ pub struct Outcome {
     pub status: String,
     pub ok: bool,
     pub error: Option<String>,
+    /// The server turned the request away for load (REST 503, gRPC `UNAVAILABLE` or
+    /// `RESOURCE_EXHAUSTED` from the server itself, not from a failed connection).
+    pub refused: bool,
+    /// The retry hint of a refusal: `Retry-After` (REST) or `google.rpc.RetryInfo` (gRPC).
+    pub retry_after: Option<Duration>,
 }
 
 impl Outcome {
@@ -30,6 +35,8 @@ impl Outcome {
             status: status.into(),
             ok: true,
             error: None,
+            refused: false,
+            retry_after: None,
         }
     }
 
@@ -38,6 +45,20 @@ impl Outcome {
             status: status.into(),
             ok: false,
             error: Some(error.into()),
+            refused: false,
+            retry_after: None,
+        }
+    }
+
+    pub fn refusal(
+        status: impl Into<String>,
+        error: impl Into<String>,
+        retry_after: Option<Duration>,
+    ) -> Self {
+        Self {
+            refused: true,
+            retry_after,
+            ..Self::failure(status, error)
         }
     }
 }
@@ -48,17 +69,31 @@ pub struct Recorder {
     /// Latency of the successful requests only: refusals (503 at the admission limit) return in
     /// microseconds and would hide the planning time.
     ok_latency_us: Histogram<u64>,
+    /// How long a refusal took to come back: a server that sheds load answers at once.
+    refused_latency_us: Histogram<u64>,
+    refused_with_retry_after: u64,
     statuses: BTreeMap<String, u64>,
     ok: u64,
     failed: u64,
     error_samples: Vec<String>,
 }
 
+fn latency_histogram() -> Histogram<u64> {
+    Histogram::new_with_bounds(1, HISTOGRAM_MAX_US, SIGNIFICANT_DIGITS)
+        .expect("constant histogram bounds are valid")
+}
+
+fn record_us(histogram: &mut Histogram<u64>, latency: Duration) {
+    let us = u64::try_from(latency.as_micros()).unwrap_or(u64::MAX);
+    histogram.saturating_record(us.max(1));
+}
+
 impl Default for Recorder {
     fn default() -> Self {
         Self {
-            ok_latency_us: Histogram::new_with_bounds(1, HISTOGRAM_MAX_US, SIGNIFICANT_DIGITS)
-                .expect("constant histogram bounds are valid"),
+            ok_latency_us: latency_histogram(),
+            refused_latency_us: latency_histogram(),
+            refused_with_retry_after: 0,
             statuses: BTreeMap::new(),
             ok: 0,
             failed: 0,
@@ -67,16 +102,40 @@ impl Default for Recorder {
     }
 }
 
+impl LatencyMs {
+    fn of(h: &Histogram<u64>) -> Option<Self> {
+        let ms = |us: u64| us as f64 / 1e3;
+        (!h.is_empty()).then(|| Self {
+            min: ms(h.min()),
+            p50: ms(h.value_at_quantile(0.50)),
+            p90: ms(h.value_at_quantile(0.90)),
+            p99: ms(h.value_at_quantile(0.99)),
+            p999: ms(h.value_at_quantile(0.999)),
+            max: ms(h.max()),
+            mean: h.mean() / 1e3,
+        })
+    }
+}
+
 impl Recorder {
     pub fn record(&mut self, latency: Duration, outcome: Outcome) {
-        let Outcome { status, ok, error } = outcome;
+        let Outcome {
+            status,
+            ok,
+            error,
+            refused,
+            retry_after,
+        } = outcome;
         *self.statuses.entry(status).or_default() += 1;
         if ok {
             self.ok += 1;
-            let us = u64::try_from(latency.as_micros()).unwrap_or(u64::MAX);
-            self.ok_latency_us.saturating_record(us.max(1));
+            record_us(&mut self.ok_latency_us, latency);
         } else {
             self.failed += 1;
+            if refused {
+                record_us(&mut self.refused_latency_us, latency);
+                self.refused_with_retry_after += u64::from(retry_after.is_some());
+            }
             if let Some(e) = error
                 && self.error_samples.len() < MAX_ERROR_SAMPLES
                 && !self.error_samples.contains(&e)
@@ -98,16 +157,10 @@ impl Recorder {
         let requests = self.ok + self.failed;
         let secs = elapsed.as_secs_f64();
         let per_s = |n: u64| if secs > 0.0 { n as f64 / secs } else { 0.0 };
-        let h = &self.ok_latency_us;
-        let ms = |us: u64| us as f64 / 1e3;
-        let latency_ms = (self.ok > 0).then(|| LatencyMs {
-            min: ms(h.min()),
-            p50: ms(h.value_at_quantile(0.50)),
-            p90: ms(h.value_at_quantile(0.90)),
-            p99: ms(h.value_at_quantile(0.99)),
-            p999: ms(h.value_at_quantile(0.999)),
-            max: ms(h.max()),
-            mean: h.mean() / 1e3,
+        let refused = LatencyMs::of(&self.refused_latency_us).map(|latency_ms| Refused {
+            count: self.refused_latency_us.len(),
+            with_retry_after: self.refused_with_retry_after,
+            latency_ms,
         });
         Report {
             run,
@@ -118,7 +171,8 @@ impl Recorder {
             requests_per_s: per_s(requests),
             ok_per_s: per_s(self.ok),
             statuses: self.statuses.clone(),
-            latency_ms,
+            latency_ms: LatencyMs::of(&self.ok_latency_us),
+            refused,
             error_samples: self.error_samples.clone(),
         }
     }
@@ -132,6 +186,10 @@ pub struct RunInfo {
     pub server: String,
     pub request: String,
     pub concurrency: usize,
+    /// Requests started per second when the run is open-loop (`--rate`); absent for a closed
+    /// loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate_per_s: Option<f64>,
     /// The run's limit: seconds or a request count.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration_s: Option<f64>,
@@ -151,6 +209,16 @@ pub struct LatencyMs {
     pub mean: f64,
 }
 
+/// The requests the server turned away for load.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Refused {
+    pub count: u64,
+    /// How many of them said when to come back.
+    pub with_retry_after: u64,
+    /// Client-side round trip of the refusals.
+    pub latency_ms: LatencyMs,
+}
+
 /// The `--json` report of a run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -167,6 +235,9 @@ pub struct Report {
     pub statuses: BTreeMap<String, u64>,
     /// `null` when no request succeeded.
     pub latency_ms: Option<LatencyMs>,
+    /// Absent when nothing was refused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refused: Option<Refused>,
     pub error_samples: Vec<String>,
 }
 
@@ -180,10 +251,17 @@ impl Report {
             (None, Some(n)) => format!("{n} requests"),
             (None, None) => String::from("unbounded"),
         };
+        let pacing = match r.rate_per_s {
+            Some(rate) => format!(
+                "{rate} requests/s open loop, at most {} in flight",
+                r.concurrency
+            ),
+            None => format!("concurrency {}", r.concurrency),
+        };
         let _ = writeln!(
             out,
-            "{} {}: {}, concurrency {}, {limit}",
-            r.transport, r.server, r.request, r.concurrency
+            "{} {}: {}, {pacing}, {limit}",
+            r.transport, r.server, r.request
         );
         let _ = writeln!(
             out,
@@ -206,6 +284,18 @@ impl Report {
             }
             None => out.push_str("latency: no successful request\n"),
         }
+        if let Some(Refused {
+            count,
+            with_retry_after,
+            latency_ms: l,
+        }) = &self.refused
+        {
+            let _ = writeln!(
+                out,
+                "refused {count} ({with_retry_after} with a retry hint), ms: p50 {:.1}  p99 {:.1}  max {:.1}",
+                l.p50, l.p99, l.max
+            );
+        }
         for e in &self.error_samples {
             let _ = writeln!(out, "error: {e}");
         }
@@ -223,6 +313,7 @@ mod tests {
             server: "http://127.0.0.1:8080".into(),
             request: "r.json".into(),
             concurrency: 2,
+            rate_per_s: None,
             duration_s: None,
             max_requests: Some(103),
         }
@@ -259,6 +350,34 @@ mod tests {
     }
 
     #[test]
+    fn refusals_have_their_own_latencies_and_count_their_retry_hints() {
+        let mut recorder = Recorder::default();
+        recorder.record(Duration::from_millis(80), Outcome::success("200"));
+        for ms in [1, 2, 3, 4] {
+            let hint = (ms != 4).then(|| Duration::from_secs(1));
+            recorder.record(
+                Duration::from_millis(ms),
+                Outcome::refusal("503", "busy", hint),
+            );
+        }
+        // A failed connection is a failure but not a refusal.
+        recorder.record(
+            Duration::from_millis(500),
+            Outcome::failure("connect error", "refused"),
+        );
+        let report = recorder.report(run_info(), Duration::from_secs(1));
+        let refused = report.refused.unwrap();
+        assert_eq!((refused.count, refused.with_retry_after), (4, 3));
+        let close = |got: f64, want: f64| (got - want).abs() <= want * 1e-3;
+        assert!(close(refused.latency_ms.max, 4.0), "{refused:?}");
+        assert!(close(report.latency_ms.unwrap().max, 80.0));
+        assert_eq!(report.failed, 5);
+        assert!(report.human().contains("refused 4 (3 with a retry hint)"));
+        let json = serde_json::to_value(&report).unwrap();
+        assert_eq!(json["refused"]["with_retry_after"], 3);
+    }
+
+    #[test]
     fn a_run_without_success_has_no_latency_and_keeps_a_few_distinct_errors() {
         let mut recorder = Recorder::default();
         for i in 0..20 {
@@ -276,6 +395,7 @@ mod tests {
         assert_eq!(json["statuses"]["connect error"], 20);
         assert_eq!(json["run"]["max_requests"], 103);
         assert!(json["run"].get("duration_s").is_none());
+        assert!(json.get("refused").is_none());
         assert!(report.human().contains("no successful request"));
     }
 

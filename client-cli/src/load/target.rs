@@ -154,10 +154,7 @@ impl Connection {
                 Err(e) => Outcome::failure("invalid token", e.to_string()),
                 Ok(request) => match client.plan(request).await {
                     Ok(_) => Outcome::success(grpc_code_name(tonic::Code::Ok)),
-                    Err(status) => Outcome::failure(
-                        grpc_code_name(status.code()),
-                        format!("{}: {}", grpc_code_name(status.code()), status.message()),
-                    ),
+                    Err(status) => grpc_failure(&status),
                 },
             },
         }
@@ -175,17 +172,44 @@ async fn send_rest(request: reqwest::RequestBuilder, body: Vec<u8>) -> Outcome {
         Err(e) => return transport_failure(&e),
     };
     let status = response.status();
+    let retry_after = response
+        .headers()
+        .get(reqwest::header::RETRY_AFTER)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim().parse::<u64>().ok())
+        .map(Duration::from_secs);
     // The whole body is read: a plan is answered when its last byte arrives.
     match response.bytes().await {
         Ok(_) if status.is_success() => Outcome::success(status.as_str()),
-        Ok(bytes) => Outcome::failure(
-            status.as_str(),
-            format!(
+        Ok(bytes) => {
+            let message = format!(
                 "{status}: {}",
                 String::from_utf8_lossy(&bytes[..bytes.len().min(200)])
-            ),
-        ),
+            );
+            if status == reqwest::StatusCode::SERVICE_UNAVAILABLE {
+                Outcome::refusal(status.as_str(), message, retry_after)
+            } else {
+                Outcome::failure(status.as_str(), message)
+            }
+        }
         Err(e) => transport_failure(&e),
+    }
+}
+
+/// A gRPC error: a refusal when the server itself answered `UNAVAILABLE` (tonic reports a
+/// failed connection with that code too, but with the transport error as its source).
+fn grpc_failure(status: &tonic::Status) -> Outcome {
+    use tonic_types::StatusExt;
+    let code = grpc_code_name(status.code());
+    let message = format!("{code}: {}", status.message());
+    let from_server = std::error::Error::source(status).is_none();
+    if status.code() == tonic::Code::Unavailable && from_server {
+        let retry_after = status
+            .get_details_retry_info()
+            .and_then(|info| info.retry_delay);
+        Outcome::refusal(code, message, retry_after)
+    } else {
+        Outcome::failure(code, message)
     }
 }
 

@@ -1,5 +1,8 @@
-//! The REST contract, generated from the DTOs and handlers; `openapi.yaml` at the repository root
-//! is this document, kept equal by a golden test and served from the same bytes.
+//! The REST contract, generated from the DTOs and handlers with the rules of [`constraints`];
+//! `openapi.yaml` at the repository root is this document, kept equal by a golden test and
+//! served from the same bytes.
+
+mod constraints;
 
 use grasp_api::rest as dto;
 use utoipa::OpenApi;
@@ -7,7 +10,7 @@ use utoipa::OpenApi;
 use super::{handlers, handlers_register};
 
 /// The committed contract, served at `/openapi.yaml`.
-pub const OPENAPI_YAML: &str = include_str!("../../../openapi.yaml");
+pub const OPENAPI_YAML: &str = include_str!("../../../../openapi.yaml");
 
 #[derive(Debug, OpenApi)]
 #[openapi(
@@ -53,9 +56,11 @@ impl utoipa::Modify for BearerScheme {
 
 /// The contract as YAML.
 pub fn generate() -> String {
-    ApiDoc::openapi()
-        .to_yaml()
-        .expect("a generated OpenAPI document always serializes")
+    // Through YAML values, whose mappings keep utoipa's key order.
+    let mut doc = serde_norway::to_value(ApiDoc::openapi())
+        .expect("a generated OpenAPI document always serializes");
+    constraints::add(&mut doc);
+    serde_norway::to_string(&doc).expect("YAML values always serialize")
 }
 
 #[cfg(test)]
