@@ -115,3 +115,78 @@ async fn both_transports_report_every_request_and_its_latency() {
     assert_eq!(report["error_samples"].as_array().unwrap().len(), 1);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_open_loop_starts_requests_on_its_schedule() {
+    let urls = grasp_e2e::server();
+    let dir = std::env::temp_dir().join(format!("grasp-cli-rate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let request = options_file(&dir, &json!({"planner": "geometric", "max_grasps": 1}));
+    let report = load(vec![
+        "--request".into(),
+        request,
+        "--cloud".into(),
+        example("scene.ply").display().to_string(),
+        "--rate".into(),
+        "4".into(),
+        "--requests".into(),
+        "4".into(),
+        // One in flight: the server is shared with the other tests, whose plans must not wait
+        // behind these in its queue.
+        "--concurrency".into(),
+        "1".into(),
+        "--server".into(),
+        urls.http.clone(),
+    ])
+    .await;
+    assert_eq!(report["run"]["rate_per_s"], 4.0, "{report:#}");
+    assert_eq!(
+        (report["requests"].as_u64(), report["ok"].as_u64()),
+        (Some(4), Some(4))
+    );
+    // The fourth request is not sent before its slot, 3/4 s after the first.
+    assert!(report["elapsed_s"].as_f64().unwrap() >= 0.75, "{report:#}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A server with one slot and no queue refuses most of a burst; the report counts the refusals
+/// apart from other failures, with the retry hint each carried.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn refusals_are_reported_with_their_retry_hints_over_both_transports() {
+    let mut config = grasp_server::Config::local();
+    config.max_concurrent_plans = 1;
+    config.max_queued_plans = Some(0);
+    let server = grasp_e2e::start_in_process(config);
+    let dir = std::env::temp_dir().join(format!("grasp-cli-refused-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let request = options_file(&dir, &json!({"planner": "geometric", "max_grasps": 5}));
+    for (transport, url) in [("rest", &server.http), ("grpc", &server.grpc)] {
+        let mut args = vec![
+            "--request".into(),
+            request.clone(),
+            "--cloud".into(),
+            example("scene.ply").display().to_string(),
+            "--requests".into(),
+            "24".into(),
+            "--concurrency".into(),
+            "8".into(),
+            "--server".into(),
+            url.clone(),
+        ];
+        if transport == "grpc" {
+            args.push("--grpc".into());
+        }
+        let report = load(args).await;
+        let refused = &report["refused"];
+        let count = refused["count"].as_u64().unwrap_or(0);
+        assert!(count >= 1, "eight at once against one slot: {report:#}");
+        assert_eq!(
+            refused["with_retry_after"].as_u64(),
+            Some(count),
+            "{report:#}"
+        );
+        assert_eq!(report["failed"].as_u64(), Some(count), "{report:#}");
+        assert!(refused["latency_ms"]["max"].as_f64().unwrap() > 0.0);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
