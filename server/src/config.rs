@@ -124,9 +124,31 @@ pub struct Config {
     /// past whatever guards it. Unset: `/metrics` is on the REST port.
     #[arg(long, env = "GRASPD_METRICS_ADDR")]
     pub metrics_addr: Option<SocketAddr>,
+    /// Export traces over OTLP/gRPC to this collector, e.g. `http://otel-collector:4317`: each
+    /// request's span (continuing the caller's `traceparent`) and the stages of its plan,
+    /// evaluation or registration. Overrides `OTEL_EXPORTER_OTLP_TRACES_ENDPOINT` and
+    /// `OTEL_EXPORTER_OTLP_ENDPOINT`, either of which also turns export on. Unset and neither
+    /// set: no export.
+    #[arg(long, env = "GRASPD_OTLP_ENDPOINT", value_parser = parse_otlp_endpoint)]
+    pub otlp_endpoint: Option<String>,
     /// Serve gRPC server reflection (what grpcurl and Postman use to list the methods).
     #[arg(long, env = "GRASPD_REFLECTION", default_value_t = true, action = clap::ArgAction::Set)]
     pub reflection: bool,
+}
+
+/// An `http://` URL with a host: the exporter speaks plaintext gRPC (a collector beside graspd
+/// or on the cell network), so `https://` is refused here rather than at the first export.
+fn parse_otlp_endpoint(value: &str) -> Result<String, String> {
+    let uri: axum::http::Uri = value
+        .parse()
+        .map_err(|e| format!("not a URL ({e}): {value}"))?;
+    match (uri.scheme_str(), uri.host()) {
+        (Some("http"), Some(_)) => Ok(value.to_owned()),
+        (Some("https"), _) => Err(format!(
+            "{value}: TLS to the collector is not supported; use http:// (a local collector or sidecar)"
+        )),
+        _ => Err(format!("{value}: expected http://HOST:PORT")),
+    }
 }
 
 fn parse_token(value: &str) -> Result<BearerToken, String> {
@@ -177,6 +199,7 @@ impl Config {
             auth_token: None,
             metrics: true,
             metrics_addr: None,
+            otlp_endpoint: None,
             reflection: true,
         }
     }
@@ -324,5 +347,27 @@ mod tests {
         .unwrap();
         assert_eq!(c.separate_metrics_addr(), None);
         assert!(Config::try_parse_from(["graspd", "--metrics-addr", "9090"]).is_err());
+    }
+
+    #[test]
+    fn an_otlp_endpoint_is_a_plain_http_url() {
+        assert_eq!(
+            Config::try_parse_from(["graspd"]).unwrap().otlp_endpoint,
+            None
+        );
+        let c =
+            Config::try_parse_from(["graspd", "--otlp-endpoint", "http://collector:4317"]).unwrap();
+        assert_eq!(c.otlp_endpoint.as_deref(), Some("http://collector:4317"));
+        for bad in [
+            "collector:4317",
+            "https://collector:4317",
+            "http://",
+            "4317",
+        ] {
+            assert!(
+                Config::try_parse_from(["graspd", "--otlp-endpoint", bad]).is_err(),
+                "{bad}"
+            );
+        }
     }
 }

@@ -11,6 +11,7 @@ pub mod model;
 mod request_id;
 pub mod rest;
 pub mod service;
+pub mod telemetry;
 pub mod transport;
 
 use std::future::Future;
@@ -296,17 +297,6 @@ async fn set_health(reporter: &tonic_health::server::HealthReporter, status: Ser
         .await;
     // The empty name is the server as a whole (gRPC health checking protocol).
     reporter.set_service_status("", status).await;
-}
-
-/// Installs the global tracing subscriber (`RUST_LOG` filters, default `info`).
-pub fn init_tracing(format: LogFormat) {
-    use tracing_subscriber::EnvFilter;
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
-    let builder = tracing_subscriber::fmt().with_env_filter(filter);
-    match format {
-        LogFormat::Json => builder.json().init(),
-        LogFormat::Pretty => builder.init(),
-    }
 }
 
 /// Resolves on SIGTERM or SIGINT (Ctrl-C).

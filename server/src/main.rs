@@ -1,12 +1,12 @@
 //! `graspd`: binds the REST, gRPC (and metrics) ports and serves until SIGTERM/SIGINT.
 
 use clap::Parser;
-use grasp_server::{Config, Listeners, init_tracing, serve, shutdown_signal};
+use grasp_server::{Config, Listeners, serve, shutdown_signal, telemetry};
 
 #[tokio::main]
 async fn main() -> anyhow::Result<()> {
     let config = Config::parse();
-    init_tracing(config.log_format);
+    let telemetry = telemetry::init(&config)?;
     let listeners = Listeners::bind(&config).await?;
     // The first SIGTERM/SIGINT starts the drain; a second one means the operator will not wait
     // for it: exit at once, non-zero (as a shell's Ctrl-C twice does).
@@ -18,10 +18,14 @@ async fn main() -> anyhow::Result<()> {
         tracing::warn!("second signal: exiting without finishing the drain");
         std::process::exit(EXIT_SECOND_SIGNAL);
     });
-    serve(config, listeners, async {
+    let served = serve(config, listeners, async {
         let _ = first_rx.await;
     })
-    .await
+    .await;
+    // After the drain, so the spans of the last requests are among those sent; on an error
+    // too, since the spans before it explain it.
+    telemetry.shutdown().await;
+    served
 }
 
 /// Exit status after a second signal: 128 + SIGINT, what shells report for an interrupted job.

@@ -14,6 +14,7 @@ use tracing::Instrument;
 use crate::error::ServiceError;
 use crate::request_id::{REQUEST_ID_HEADER, request_id};
 use crate::service::GraspService;
+use crate::telemetry;
 use crate::transport::auth::{BearerToken, RequireToken};
 
 #[derive(Debug, Clone)]
@@ -121,7 +122,13 @@ where
             .get(REQUEST_ID_HEADER)
             .and_then(|v| v.to_str().ok()),
     );
-    let span = tracing::info_span!("grpc", request_id = %id, route = route);
+    let span = tracing::info_span!("grpc", request_id = %id, route = route, otel.kind = "server");
+    // The gRPC semantic conventions name the span `package.Service/Method`.
+    telemetry::serve_span(
+        &span,
+        route.trim_start_matches('/').to_owned(),
+        request.metadata().as_ref(),
+    );
     let start = Instant::now();
     let deadline = caller_deadline(start, request.metadata().get(GRPC_TIMEOUT_HEADER));
     let result = call(request.into_inner(), deadline)
@@ -135,6 +142,7 @@ where
     service
         .metrics()
         .observe("grpc", route, &format!("{code:?}"), error_code, seconds);
+    telemetry::grpc_status(&span, route, code);
     span.in_scope(|| tracing::info!(code = ?code, ms = seconds * 1e3, "request"));
     // The core names fields as REST does; a gRPC caller reads grasp.v1's names.
     let mut response = result

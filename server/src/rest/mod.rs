@@ -22,6 +22,7 @@ use crate::error::ErrorCode;
 use crate::metrics::Metrics;
 use crate::request_id::{REQUEST_ID_HEADER, request_id};
 use crate::service::GraspService;
+use crate::telemetry;
 use crate::transport::auth::{self, BearerToken};
 
 /// Everything a handler needs.
@@ -116,8 +117,9 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
             .get(REQUEST_ID_HEADER)
             .and_then(|v| v.to_str().ok()),
     );
-    let span =
-        tracing::info_span!("http", request_id = %id, method = %req.method(), route = %route);
+    let span = tracing::info_span!("http", request_id = %id, method = %req.method(), route = %route,
+        otel.kind = "server");
+    telemetry::serve_span(&span, format!("{} {route}", req.method()), req.headers());
     let start = Instant::now();
     let mut response = next.run(req).instrument(span.clone()).await;
     let seconds = start.elapsed().as_secs_f64();
@@ -131,6 +133,7 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
         .service
         .metrics()
         .observe("http", &route, status.as_str(), error_code, seconds);
+    telemetry::http_status(&span, status.as_u16());
     span.in_scope(|| {
         tracing::info!(status = status.as_u16(), ms = seconds * 1e3, "request");
     });
