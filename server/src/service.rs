@@ -13,10 +13,12 @@ use crate::admission::Admission;
 use crate::config::Config;
 use crate::error::{ErrorKind, ServiceError};
 use crate::metrics::{Metrics, Operation};
+use crate::telemetry::{self, Ran};
 use grasp_core::eval::{EvalLimits, EvaluateRequest, EvaluateResponse};
 use grasp_core::pipeline::{Pipeline, PlanRequest, PlanResponse};
 use grasp_core::registration::{ModelLibrary, RegisterRequest, RegisterResponse, run_register};
 use grasp_core::scene::ObjectLibrary;
+use opentelemetry::KeyValue;
 
 #[derive(Debug, Clone)]
 pub struct GraspService {
@@ -99,13 +101,28 @@ impl GraspService {
         let pipeline = Arc::clone(&self.inner.pipeline);
         let result = self
             .run_blocking("planning", caller_deadline, move |deadline| {
-                let mut request = decode()?;
-                request.deadline = Some(deadline);
-                Ok(pipeline.plan(&request)?)
+                Ran::measure(
+                    || {
+                        let mut request = decode()?;
+                        request.deadline = Some(deadline);
+                        Ok(request)
+                    },
+                    |request| Ok(pipeline.plan(&request)?),
+                )
             })
             .await;
         match &result {
-            Ok(r) => {
+            Ok((r, ran)) => {
+                telemetry::export_work("plan", ran, &r.timings, || {
+                    vec![
+                        KeyValue::new("graspd.points.input", count(r.cloud.input_points)),
+                        KeyValue::new("graspd.points.used", count(r.cloud.points_used)),
+                        KeyValue::new("graspd.candidates", count(r.candidates)),
+                        KeyValue::new("graspd.rejected", count(r.rejected.total())),
+                        KeyValue::new("graspd.grasps", count(r.grasps.len())),
+                        KeyValue::new("graspd.model", r.model.name.clone()),
+                    ]
+                });
                 self.inner
                     .metrics
                     .observe_stages(Operation::Plan, &r.timings);
@@ -129,7 +146,7 @@ impl GraspService {
             }
             Err(e) => tracing::info!(code = e.code(), message = e.message(), "plan refused"),
         }
-        result
+        result.map(|(r, _)| r)
     }
 
     /// Scores grasps (`/evaluate`), under the same limit and timeout as planning.
@@ -142,11 +159,20 @@ impl GraspService {
         let limits = self.inner.eval_limits;
         let result = self
             .run_blocking("evaluation", caller_deadline, move |_| {
-                Ok(grasp_core::eval::evaluate(decode()?, &limits, &objects)?)
+                Ran::measure(decode, |request| {
+                    Ok(grasp_core::eval::evaluate(request, &limits, &objects)?)
+                })
             })
             .await;
         match &result {
-            Ok(r) => {
+            Ok((r, ran)) => {
+                telemetry::export_work("evaluate", ran, &r.timings, || {
+                    vec![
+                        KeyValue::new("graspd.grasps", count(r.metrics.grasps)),
+                        KeyValue::new("graspd.successes", count(r.metrics.successes)),
+                        KeyValue::new("graspd.objects", count(r.objects.len())),
+                    ]
+                });
                 self.inner
                     .metrics
                     .observe_stages(Operation::Evaluate, &r.timings);
@@ -160,7 +186,7 @@ impl GraspService {
             }
             Err(e) => tracing::info!(code = e.code(), message = e.message(), "evaluation refused"),
         }
-        result
+        result.map(|(r, _)| r)
     }
 
     /// Registers a model in a scene (`/register`), under the same limit and timeout as planning
@@ -174,11 +200,21 @@ impl GraspService {
         let limits = self.inner.pipeline.limits().decode;
         let result = self
             .run_blocking("registration", caller_deadline, move |_| {
-                Ok(run_register(&models, &decode()?, &limits)?)
+                Ran::measure(decode, |request| {
+                    Ok(run_register(&models, &request, &limits)?)
+                })
             })
             .await;
         match &result {
-            Ok(r) => {
+            Ok((r, ran)) => {
+                telemetry::export_work("register", ran, &r.timings, || {
+                    vec![
+                        KeyValue::new("graspd.model_id", r.model_id.clone()),
+                        KeyValue::new("graspd.fitness", r.fitness),
+                        KeyValue::new("graspd.rmse", r.rmse),
+                        KeyValue::new("graspd.hypotheses", count(r.hypotheses.len())),
+                    ]
+                });
                 self.inner
                     .metrics
                     .observe_stages(Operation::Register, &r.timings);
@@ -193,7 +229,7 @@ impl GraspService {
             }
             Err(e) => tracing::info!(code = e.code(), message = e.message(), "register refused"),
         }
-        result
+        result.map(|(r, _)| r)
     }
 
     /// Builds every library model (PPF tables) now; the server calls it at startup on the
@@ -254,6 +290,11 @@ impl GraspService {
             Ok(Ok(result)) => result,
         }
     }
+}
+
+/// A count as an OpenTelemetry integer attribute (which is signed).
+fn count(n: usize) -> i64 {
+    i64::try_from(n).unwrap_or(i64::MAX)
 }
 
 #[cfg(test)]

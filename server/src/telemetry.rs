@@ -1,18 +1,20 @@
 //! Logs, and optionally traces exported over OTLP/gRPC: the `http` and `grpc` request spans
-//! become server spans, continuing a caller's W3C trace context.
+//! become server spans (continuing a caller's W3C trace context), each plan, evaluation and
+//! registration a child span, and each of its stages a child of that.
 //!
 //! Export is off unless an endpoint is named, by `--otlp-endpoint` or by the OpenTelemetry
 //! environment (`OTEL_EXPORTER_OTLP_TRACES_ENDPOINT`, `OTEL_EXPORTER_OTLP_ENDPOINT`); the rest of
 //! that environment (`OTEL_SERVICE_NAME`, `OTEL_RESOURCE_ATTRIBUTES`, `OTEL_TRACES_SAMPLER`,
 //! `OTEL_BSP_*`, `OTEL_EXPORTER_OTLP_HEADERS`, ...) is read by the SDK as it documents.
 
-use std::time::Duration;
+use std::time::{Duration, SystemTime};
 
 use anyhow::Context as _;
 use axum::http::HeaderMap;
+use grasp_core::report::Timings;
 use opentelemetry::propagation::{Extractor, TextMapPropagator};
-use opentelemetry::trace::{Status, TraceContextExt, TracerProvider as _};
-use opentelemetry::{Context, global};
+use opentelemetry::trace::{Span as _, Status, TraceContextExt, Tracer as _, TracerProvider as _};
+use opentelemetry::{Context, KeyValue, global};
 use opentelemetry_otlp::WithExportConfig;
 use opentelemetry_sdk::Resource;
 use opentelemetry_sdk::propagation::TraceContextPropagator;
@@ -29,7 +31,7 @@ use crate::config::{Config, LogFormat};
 /// `service.name` unless `OTEL_SERVICE_NAME` or `OTEL_RESOURCE_ATTRIBUTES` name another.
 pub const DEFAULT_SERVICE_NAME: &str = "graspd";
 
-/// The instrumentation scope of graspd's spans.
+/// The instrumentation scope of the spans graspd makes itself (the stages).
 const SCOPE: &str = "graspd";
 
 /// How long shutdown waits for the last spans to reach the collector: a collector that is down
@@ -229,6 +231,76 @@ pub fn grpc_status(span: &tracing::Span, route: &str, code: tonic::Code) {
     ) {
         span.set_status(Status::error(format!("{code:?}")));
     }
+}
+
+/// When the blocking work of a call ran: from its start (the request's conversion from the
+/// wire), through the core call's start, to its end.
+#[derive(Debug, Clone, Copy)]
+pub struct Ran {
+    started: SystemTime,
+    core_started: SystemTime,
+    finished: SystemTime,
+}
+
+impl Ran {
+    /// Runs `convert` then `core` on its result, noting when each started and when `core`
+    /// ended.
+    pub fn measure<R, T, E>(
+        convert: impl FnOnce() -> Result<R, E>,
+        core: impl FnOnce(R) -> Result<T, E>,
+    ) -> Result<(T, Ran), E> {
+        let started = SystemTime::now();
+        let request = convert()?;
+        let core_started = SystemTime::now();
+        let out = core(request)?;
+        Ok((
+            out,
+            Ran {
+                started,
+                core_started,
+                finished: SystemTime::now(),
+            },
+        ))
+    }
+}
+
+/// Exports the work of one call as a span `operation` under the current span (the request's),
+/// with `attributes`, and one child span per stage of `timings`. Nothing is built unless the
+/// current span is sampled, so a server without export pays one lookup.
+///
+/// The core reports how long each stage took, not when it started (it stays a synchronous
+/// library with no tracing of its own); its stages run one after another, so each is placed
+/// where the one before it ended, from the core call's start. The little the core does
+/// between stages (validation, assembling the response) is not timed, so a stage may show up
+/// to that much early, never longer than it took.
+pub fn export_work(
+    operation: &'static str,
+    ran: &Ran,
+    timings: &Timings,
+    attributes: impl FnOnce() -> Vec<KeyValue>,
+) {
+    let parent = tracing::Span::current().context();
+    if !parent.span().span_context().is_sampled() {
+        return;
+    }
+    let tracer = global::tracer(SCOPE);
+    let work = tracer
+        .span_builder(operation)
+        .with_start_time(ran.started)
+        .with_attributes(attributes())
+        .start_with_context(&tracer, &parent);
+    let work = parent.with_span(work);
+    let mut at = ran.core_started;
+    for (stage, ms) in timings.iter() {
+        let end = (at + Duration::from_secs_f64(ms.max(0.0) / 1e3)).min(ran.finished);
+        tracer
+            .span_builder(stage)
+            .with_start_time(at)
+            .start_with_context(&tracer, &work)
+            .end_with_timestamp(end);
+        at = end;
+    }
+    work.span().end_with_timestamp(ran.finished);
 }
 
 #[cfg(test)]
