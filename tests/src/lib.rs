@@ -144,18 +144,27 @@ pub fn start_in_process_with(
 /// The `grasp-cli` binary of this build: integration tests of another package cannot name it
 /// with `CARGO_BIN_EXE_*`, so it is found beside the test binary (`target/<profile>/deps/..`).
 pub fn grasp_cli() -> std::path::PathBuf {
+    workspace_binary("grasp-cli")
+}
+
+/// The `graspd` binary of this build, found as [`grasp_cli`] is.
+pub fn graspd() -> std::path::PathBuf {
+    workspace_binary("graspd")
+}
+
+fn workspace_binary(name: &str) -> std::path::PathBuf {
     let exe = std::env::current_exe().expect("the test binary's path");
     let dir = exe
         .parent()
         .and_then(|deps| deps.parent())
         .expect("target/<profile>/deps");
-    let cli = dir.join("grasp-cli");
+    let binary = dir.join(name);
     assert!(
-        cli.exists(),
+        binary.exists(),
         "{} is missing: build the workspace's binaries first (scripts/test.sh does)",
-        cli.display()
+        binary.display()
     );
-    cli
+    binary
 }
 
 pub async fn channel(s: &Server) -> Channel {
