@@ -34,6 +34,9 @@ pub const DEFAULT_SERVICE_NAME: &str = "graspd";
 /// The instrumentation scope of the spans graspd makes itself (the stages).
 const SCOPE: &str = "graspd";
 
+/// The target of spans that are logged but never exported (probes, scrapes).
+pub const UNTRACED: &str = "grasp_server::untraced";
+
 /// How long shutdown waits for the last spans to reach the collector: a collector that is down
 /// must not hold up the exit much longer than the drain itself.
 pub const FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
@@ -125,7 +128,11 @@ pub fn init(config: &Config) -> anyhow::Result<Telemetry> {
             // A request moves between the runtime's workers: the thread it was created on
             // says nothing about it.
             .with_threads(false)
-            .with_filter(Targets::new().with_target("grasp_server", LevelFilter::INFO))
+            .with_filter(
+                Targets::new()
+                    .with_target("grasp_server", LevelFilter::INFO)
+                    .with_target(UNTRACED, LevelFilter::OFF),
+            )
     });
     tracing_subscriber::registry()
         .with(logs.with_filter(filter))

@@ -260,6 +260,10 @@ async fn spans_of_plans_over_both_transports_reach_the_collector_under_the_calle
         .expect("POST /plan");
     assert_eq!(response.status(), 200);
 
+    // A probe is logged, not traced.
+    let (status, _, _) = grasp_e2e::http_get(&format!("{http}/readyz")).await;
+    assert_eq!(status, 200);
+
     let mut client = grasp_api::pb::grasp_planner_client::GraspPlannerClient::connect(grpc)
         .await
         .expect("connect to gRPC")
@@ -281,6 +285,8 @@ async fn spans_of_plans_over_both_transports_reach_the_collector_under_the_calle
     // graspd exits only once the collector has answered its last export, and the collector
     // stores spans before it answers: whatever reached it is here now.
     let spans = received.0.lock().expect("collector lock").clone();
+    let names: Vec<&str> = spans.iter().map(|(_, s)| s.name.as_str()).collect();
+    assert!(!names.contains(&"GET /readyz"), "{names:?}");
     check_trace(&spans, (REST_TRACE, REST_PARENT, "cell=3"), "POST /plan");
     check_trace(
         &spans,

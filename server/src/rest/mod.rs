@@ -50,6 +50,10 @@ pub const ROUTES: [&str; 7] = [
     "/openapi.yaml",
 ];
 
+/// Probes and scrapes: every few seconds from each kubelet and scraper, they would bury the
+/// traces of work, so their spans are logged but not exported.
+const UNTRACED_ROUTES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
+
 /// The routes that do work: their refusals are counted by error code (`graspd_rejections_total`),
 /// those of probes, the contract and unknown paths are not.
 const WORK_ROUTES: [&str; 3] = ["/plan", "/evaluate", "/register"];
@@ -117,8 +121,13 @@ async fn observe(State(state): State<AppState>, req: Request, next: Next) -> Res
             .get(REQUEST_ID_HEADER)
             .and_then(|v| v.to_str().ok()),
     );
-    let span = tracing::info_span!("http", request_id = %id, method = %req.method(), route = %route,
-        otel.kind = "server");
+    let span = if UNTRACED_ROUTES.contains(&route.as_str()) {
+        tracing::info_span!(target: telemetry::UNTRACED, "http", request_id = %id,
+            method = %req.method(), route = %route)
+    } else {
+        tracing::info_span!("http", request_id = %id, method = %req.method(), route = %route,
+            otel.kind = "server")
+    };
     telemetry::serve_span(&span, format!("{} {route}", req.method()), req.headers());
     let start = Instant::now();
     let mut response = next.run(req).instrument(span.clone()).await;
