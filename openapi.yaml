@@ -62,14 +62,21 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: Well formed but not supported
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '503':
           description: 'Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds'
           headers:
             Retry-After:
               schema:
                 type: integer
-                format: int64
+                format: uint64
                 minimum: 0
+                maximum: 18446744073709551615
               description: Seconds until a retry is likely to be admitted
           content:
             application/json:
@@ -160,6 +167,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '404':
+          description: A task's model_id the server does not know
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '408':
           description: The body arrived below 500 bytes a second after the client timeout
           content:
@@ -184,8 +197,9 @@ paths:
             Retry-After:
               schema:
                 type: integer
-                format: int64
+                format: uint64
                 minimum: 0
+                maximum: 18446744073709551615
               description: Seconds until a retry is likely to be admitted
           content:
             application/json:
@@ -273,14 +287,21 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ErrorBody'
+        '422':
+          description: Well formed but not supported
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ErrorBody'
         '503':
           description: 'Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds'
           headers:
             Retry-After:
               schema:
                 type: integer
-                format: int64
+                format: uint64
                 minimum: 0
+                maximum: 18446744073709551615
               description: Seconds until a retry is likely to be admitted
           content:
             application/json:
@@ -306,8 +327,9 @@ components:
       properties:
         count:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         mean_deg:
           type: number
           format: double
@@ -333,8 +355,9 @@ components:
           description: '`plumb_bob` (5 coefficients), `rational_polynomial` (8), or empty for none.'
         height:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         k:
           type: array
           items:
@@ -343,12 +366,54 @@ components:
           description: '3×3 row-major: fx 0 cx 0 fy cy 0 0 1.'
           maxItems: 9
           minItems: 9
+          prefixItems:
+          - exclusiveMinimum: 0.0
+            type: number
+          - const: 0.0
+            type: number
+          - type: number
+          - const: 0.0
+            type: number
+          - exclusiveMinimum: 0.0
+            type: number
+          - type: number
+          - const: 0.0
+            type: number
+          - const: 0.0
+            type: number
+          - const: 1.0
+            type: number
         width:
           type: integer
-          format: int32
+          format: uint32
           description: The calibrated resolution; must be the image's when given.
           minimum: 0
+          maximum: 4294967295
       additionalProperties: false
+      oneOf:
+      - properties:
+          d:
+            maxItems: 0
+          distortion_model:
+            const: ''
+      - properties:
+          d:
+            maxItems: 5
+            minItems: 5
+          distortion_model:
+            const: plumb_bob
+        required:
+        - distortion_model
+        - d
+      - properties:
+          d:
+            maxItems: 8
+            minItems: 8
+          distortion_model:
+            const: rational_polynomial
+        required:
+        - distortion_model
+        - d
     Cloud:
       type: object
       description: |-
@@ -377,12 +442,16 @@ components:
           type:
           - string
           - 'null'
-          description: Base64 of a PCD file (ascii or binary).
+          description: Base64 (standard alphabet, padded) of a PCD file (ascii, binary or binary_compressed).
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
         ply_b64:
           type:
           - string
           - 'null'
-          description: Base64 of a PLY file (ascii or binary).
+          description: Base64 (standard alphabet, padded) of a PLY file (ascii or binary).
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
         pointcloud2:
           oneOf:
           - type: 'null'
@@ -403,7 +472,9 @@ components:
           type:
           - string
           - 'null'
-          description: Base64 of little-endian f32 x, y, z, x, y, z, ...
+          description: Base64 (standard alphabet, padded) of little-endian f32 x, y, z, x, y, z, ... (a multiple of 12 bytes).
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
       additionalProperties: false
       oneOf:
       - properties:
@@ -442,6 +513,20 @@ components:
               type: 'null'
         required:
         - depth
+      anyOf:
+      - not:
+          properties:
+            normals:
+              not:
+                type: 'null'
+          required:
+          - normals
+      - properties:
+          points:
+            not:
+              type: 'null'
+        required:
+        - points
     CloudStats:
       type: object
       description: Points kept by each preprocessing stage.
@@ -455,28 +540,34 @@ components:
       properties:
         after_crop:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         after_voxel:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         dropped_non_finite:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         input_points:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         points_used:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         table_inliers:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
     Contact:
       type: object
       required:
@@ -498,8 +589,9 @@ components:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         point:
           type: array
           items:
@@ -535,25 +627,31 @@ components:
           - 'null'
           format: double
           description: Meters per stored unit; default 0.001 for 16-bit depth and 1 for f32 (REP 118).
+          exclusiveMinimum: 0.0
         f32_b64:
           type:
           - string
           - 'null'
-          description: Base64 of raw f32 depth, row-major (ROS `32FC1`).
+          description: Base64 (standard alphabet, padded) of raw f32 depth, row-major (ROS `32FC1`), `step × height` bytes.
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
         fx:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
         fy:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
         height:
           type: integer
-          format: int32
-          minimum: 0
+          format: uint32
+          minimum: 1
+          maximum: 4294967295
         is_bigendian:
           type:
           - boolean
@@ -563,23 +661,29 @@ components:
           type:
           - string
           - 'null'
-          description: Base64 of a 16-bit grayscale PNG.
+          description: Base64 (standard alphabet, padded) of a 16-bit grayscale PNG of `width` × `height`.
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
         step:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           description: Bytes per row of raw samples (`sensor_msgs/Image` step); default width × sample size.
           minimum: 0
+          maximum: 4294967295
         u16_b64:
           type:
           - string
           - 'null'
-          description: Base64 of raw 16-bit unsigned depth, row-major (ROS `16UC1`).
+          description: Base64 (standard alphabet, padded) of raw 16-bit unsigned depth, row-major (ROS `16UC1`), `step × height` bytes.
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
         width:
           type: integer
-          format: int32
-          minimum: 0
+          format: uint32
+          minimum: 1
+          maximum: 4294967295
       additionalProperties: false
       allOf:
       - oneOf:
@@ -659,6 +763,29 @@ components:
                 type: 'null'
           required:
           - camera_info
+      anyOf:
+      - not:
+          properties:
+            png_b64:
+              not:
+                type: 'null'
+          required:
+          - png_b64
+      - allOf:
+        - not:
+            properties:
+              is_bigendian:
+                not:
+                  type: 'null'
+            required:
+            - is_bigendian
+        - not:
+            properties:
+              step:
+                not:
+                  type: 'null'
+            required:
+            - step
     ErrorBody:
       type: object
       description: 'Every error response: `{"error": {"code", "message"}}`.'
@@ -696,20 +823,23 @@ components:
       properties:
         dropped_non_finite:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         input_points:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         normals_estimated:
           type: boolean
           description: False when the cloud carried its own normals.
         table_points:
           type: integer
-          format: int64
+          format: uint64
           description: Points within 8 mm of the table plane (or below it).
           minimum: 0
+          maximum: 18446744073709551615
       additionalProperties: false
     EvalMetrics:
       type: object
@@ -747,8 +877,9 @@ components:
           description: Object label → mutually distinct successful grasps on it (scenes only).
           additionalProperties:
             type: integer
-            format: int64
+            format: uint64
             minimum: 0
+            maximum: 18446744073709551615
           propertyNames:
             type: string
         effective_grasps_mean:
@@ -765,13 +896,15 @@ components:
           description: Harmonic mean of precision@10 and recall.
         graspable_objects:
           type: integer
-          format: int64
+          format: uint64
           description: Objects with at least one ground-truth grasp.
           minimum: 0
+          maximum: 18446744073709551615
         grasps:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         pose_angle_error:
           oneOf:
           - type: 'null'
@@ -796,8 +929,9 @@ components:
           format: double
         successes:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
       additionalProperties: false
     EvalObject:
       type: object
@@ -809,9 +943,10 @@ components:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           description: Unique, ≥ 1; default the object's 1-based position.
-          minimum: 0
+          minimum: 1
+          maximum: 4294967295
         mesh:
           oneOf:
           - type: 'null'
@@ -868,6 +1003,7 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/EvalObject'
+          maxItems: 64
         table:
           oneOf:
           - type: 'null'
@@ -893,11 +1029,14 @@ components:
           - 'null'
           format: double
           description: Success needs force closure at this friction coefficient; default 0.8 (DESIGN.md §7).
+          exclusiveMinimum: 0.0
+          maximum: 10.0
         grasps:
           type: array
           items:
             $ref: '#/components/schemas/GraspInput'
           description: Ranked by `score` for the metrics; verdicts come back in this order. May be empty.
+          maxItems: 10000
         gripper:
           oneOf:
           - type: 'null'
@@ -908,6 +1047,7 @@ components:
           items:
             $ref: '#/components/schemas/GroundTruthGrasp'
           description: 'Ground-truth grasps: enable recall, F1, coverage and the pose angle error.'
+          maxItems: 100000
         scene:
           oneOf:
           - type: 'null'
@@ -933,6 +1073,38 @@ components:
               type: 'null'
         required:
         - cloud
+      anyOf:
+      - not:
+          properties:
+            table:
+              not:
+                type: 'null'
+          required:
+          - table
+      - not:
+          properties:
+            scene:
+              not:
+                type: 'null'
+          required:
+          - scene
+      allOf:
+      - anyOf:
+        - not:
+            properties:
+              scene:
+                not:
+                  type: 'null'
+            required:
+            - scene
+        - properties:
+            ground_truth:
+              maxItems: 0
+        - properties:
+            scene:
+              properties:
+                objects:
+                  minItems: 1
     EvaluateResponse:
       type: object
       description: '`/evaluate` response.'
@@ -991,8 +1163,9 @@ components:
           - mesh
         label:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         name:
           type: string
       additionalProperties: false
@@ -1038,9 +1211,10 @@ components:
           description: Energy of eq. 3.2 over start → pre-grasp → grasp → close (J).
         id:
           type: integer
-          format: int32
+          format: uint32
           description: 'Stable within the response: the grasp''s rank, 0 for the best.'
           minimum: 0
+          maximum: 4294967295
         joints:
           type:
           - array
@@ -1142,6 +1316,7 @@ components:
         width:
           type: number
           format: double
+          minimum: 0.0
       additionalProperties: false
     GraspTask:
       type: object
@@ -1177,36 +1352,50 @@ components:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
+          maximum: 1.0
         finger_length:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
+          maximum: 1.0
         finger_thickness:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
+          maximum: 1.0
         finger_tip_z:
           type:
           - number
           - 'null'
           format: double
+          maximum: 1.0
+          minimum: -1.0
         mass:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
+          maximum: 50.0
         max_width:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
+          maximum: 1.0
         palm_thickness:
           type:
           - number
           - 'null'
           format: double
+          exclusiveMinimum: 0.0
+          maximum: 1.0
       additionalProperties: false
     GripperTranslation:
       type: object
@@ -1242,9 +1431,10 @@ components:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           description: Label of the object it holds; may be omitted when the scene has one object.
           minimum: 0
+          maximum: 4294967295
         pose:
           type: array
           items:
@@ -1258,6 +1448,7 @@ components:
         width:
           type: number
           format: double
+          minimum: 0.0
       additionalProperties: false
     Header:
       type: object
@@ -1266,6 +1457,7 @@ components:
         frame_id:
           type: string
           description: The cloud's frame, e.g. the camera's optical frame; at most 256 bytes.
+          maxLength: 256
         stamp:
           oneOf:
           - type: 'null'
@@ -1285,12 +1477,14 @@ components:
             format: double
         score:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         votes:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
     Mesh:
       type: object
       description: A closed triangle mesh with outward (counter-clockwise from outside) faces, meters.
@@ -1304,8 +1498,12 @@ components:
             type: array
             items:
               type: integer
-              format: int32
+              format: uint32
               minimum: 0
+              maximum: 4294967295
+            maxItems: 3
+            minItems: 3
+          minItems: 1
         vertices:
           type: array
           items:
@@ -1313,6 +1511,8 @@ components:
             items:
               type: number
               format: double
+            maxItems: 3
+            minItems: 3
       additionalProperties: false
     Model:
       type: object
@@ -1331,9 +1531,10 @@ components:
           type: string
         params:
           type: integer
-          format: int64
+          format: uint64
           description: Learned parameters (0 for the geometric planner).
           minimum: 0
+          maximum: 18446744073709551615
         version:
           type: string
     Obstacle:
@@ -1355,6 +1556,7 @@ components:
           items:
             type: number
             format: double
+            minimum: 1e-323
           maxItems: 3
           minItems: 3
       additionalProperties: false
@@ -1378,8 +1580,9 @@ components:
             frame is placed.
         iterations:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         model_id:
           type: string
         rmse:
@@ -1397,6 +1600,8 @@ components:
           - 'null'
           format: double
           description: Minimum gripper–obstacle clearance ε of eq. 2.12 (m); default 0.005.
+          maximum: 0.1
+          minimum: 0.0
         cloud:
           $ref: '#/components/schemas/Cloud'
         gripper:
@@ -1421,13 +1626,14 @@ components:
           - integer
           - 'null'
           format: int32
-          description: Points kept by farthest point sampling; default 1024.
+          description: Points kept by farthest point sampling; default 1024. The network planner runs on [512, 720, 1024] only.
           maximum: 8192
           minimum: 64
         obstacles:
           type: array
           items:
             $ref: '#/components/schemas/Obstacle'
+          maxItems: 256
         planner:
           type: string
           description: 'How candidates are made; default `auto`: the network for `pick`, the geometric planner for a functional task.'
@@ -1455,9 +1661,10 @@ components:
           type:
           - integer
           - 'null'
-          format: int64
+          format: uint64
           description: Default 0.
           minimum: 0
+          maximum: 18446744073709551615
         table:
           oneOf:
           - type: 'null'
@@ -1484,6 +1691,40 @@ components:
           - $ref: '#/components/schemas/Workspace'
             description: Points outside this box are dropped first.
       additionalProperties: false
+      anyOf:
+      - not:
+          properties:
+            num_points:
+              not:
+                type: 'null'
+          required:
+          - num_points
+      - properties:
+          num_points:
+            enum:
+            - 512
+            - 720
+            - 1024
+      - properties:
+          planner:
+            const: geometric
+        required:
+        - planner
+      - properties:
+          planner:
+            enum:
+            - auto
+            - null
+          task:
+            properties:
+              kind:
+                not:
+                  const: pick
+            required:
+            - kind
+            type: object
+        required:
+        - task
     PlanResponse:
       type: object
       description: '`/plan` response.'
@@ -1502,9 +1743,10 @@ components:
           description: The frame of the grasps' `pose_in_base`; absent when no robot check ran.
         candidates:
           type: integer
-          format: int64
+          format: uint64
           description: Candidates generated before filtering.
           minimum: 0
+          maximum: 18446744073709551615
         cloud:
           $ref: '#/components/schemas/CloudStats'
         grasps:
@@ -1561,64 +1803,79 @@ components:
           properties:
             below_top_k:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             collision_cloud:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             collision_hidden:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             collision_model:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             collision_obstacle:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             collision_table:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             contact_normal:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             duplicate:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             no_contact:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             not_antipodal:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             task_direction:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             task_part:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             task_torque:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             too_wide:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
             unreachable:
               type: integer
-              format: int64
+              format: uint64
               minimum: 0
+              maximum: 18446744073709551615
         rejected_grasps:
           type: array
           items:
@@ -1716,31 +1973,37 @@ components:
       properties:
         data_b64:
           type: string
-          description: Base64 of `row_step × height` bytes.
+          description: Base64 (standard alphabet, padded) of `row_step × height` bytes.
+          contentEncoding: base64
+          pattern: ^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/][AQgw]==|[A-Za-z0-9+/]{2}[AEIMQUYcgkosw048]=)?$
         fields:
           type: array
           items:
             $ref: '#/components/schemas/PointField'
         height:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         is_bigendian:
           type: boolean
         is_dense:
           type: boolean
         point_step:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         row_step:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         width:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
       additionalProperties: false
     PointField:
       type: object
@@ -1752,8 +2015,9 @@ components:
       properties:
         count:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         datatype:
           type: integer
           format: int32
@@ -1766,8 +2030,9 @@ components:
           type: string
         offset:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
       additionalProperties: false
     RegisterRequest:
       type: object
@@ -1788,9 +2053,10 @@ components:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           description: K, ICP steps per pass; default 50, at most 1000.
-          minimum: 0
+          minimum: 1
+          maximum: 1000
         init_pose:
           type:
           - array
@@ -1799,6 +2065,8 @@ components:
             type: number
             format: double
           description: T_init, model → scene, 16 row-major numbers.
+          maxItems: 16
+          minItems: 16
         matching_epsilon:
           type:
           - number
@@ -1812,6 +2080,7 @@ components:
             description: |-
               An inline model in its own frame, in any cloud encoding (`points` may carry `normals`,
               outward, one per point; otherwise they are estimated).
+          description: An inline model in its own frame, in any cloud encoding (`points` may carry `normals`, outward, one per point; otherwise they are estimated); at most 100000 points, with an extent and at least 8 points 0.7 mm apart.
         model_id:
           type:
           - string
@@ -1829,8 +2098,9 @@ components:
           type:
           - integer
           - 'null'
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         table:
           oneOf:
           - type: 'null'
@@ -1850,6 +2120,17 @@ components:
               type: 'null'
         required:
         - model_cloud
+      anyOf:
+      - not:
+          properties:
+            table:
+              not:
+                type: 'null'
+          required:
+          - table
+      - properties:
+          no_table:
+            const: false
     RegisterResponse:
       type: object
       required:
@@ -1876,8 +2157,9 @@ components:
           description: PPF hypotheses, best eq. 2.9 score first.
         iterations:
           type: integer
-          format: int64
+          format: uint64
           minimum: 0
+          maximum: 18446744073709551615
         model_id:
           type: string
         pose:
@@ -1891,9 +2173,10 @@ components:
           format: double
         scene_points:
           type: integer
-          format: int64
+          format: uint64
           description: Scene points left for registration after the table and speckle removal.
           minimum: 0
+          maximum: 18446744073709551615
         task_frame:
           oneOf:
           - type: 'null'
@@ -1959,6 +2242,7 @@ components:
           description: |-
             The name of the frame `camera_to_base` maps into; default `base_link`
             (ur_description's).
+          maxLength: 256
         camera_to_base:
           type:
           - array
@@ -1991,6 +2275,25 @@ components:
             down over the default camera's workspace.
           maxItems: 6
           minItems: 6
+          prefixItems:
+          - maximum: 6.283185307179586
+            minimum: -6.283185307179586
+            type: number
+          - maximum: 6.283185307179586
+            minimum: -6.283185307179586
+            type: number
+          - maximum: 6.283185307179586
+            minimum: -6.283185307179586
+            type: number
+          - maximum: 6.283185307179586
+            minimum: -6.283185307179586
+            type: number
+          - maximum: 6.283185307179586
+            minimum: -6.283185307179586
+            type: number
+          - maximum: 6.283185307179586
+            minimum: -6.283185307179586
+            type: number
         return_trajectory:
           type:
           - boolean
@@ -2002,15 +2305,30 @@ components:
           - 'null'
           format: double
           description: Flange-to-TCP distance along the flange z axis (m), in (0, 0.5]; default 0.145.
+          exclusiveMinimum: 0.0
+          maximum: 0.5
         trajectory_rate_hz:
           type:
           - number
           - 'null'
           format: double
-          description: |-
-            Its sample rate (Hz), in [1, 1000]; default 100. Only with `return_trajectory: true`,
-            and `trajectory_rate_hz × max_grasps` ≤ 5000.
+          description: 'Its sample rate (Hz), in [1, 1000]; default 100. Only with `return_trajectory: true`, and `trajectory_rate_hz × max_grasps` ≤ 5000.'
+          maximum: 1000.0
+          minimum: 1.0
       additionalProperties: false
+      anyOf:
+      - not:
+          properties:
+            trajectory_rate_hz:
+              not:
+                type: 'null'
+          required:
+          - trajectory_rate_hz
+      - properties:
+          return_trajectory:
+            const: true
+        required:
+        - return_trajectory
     Shape:
       oneOf:
       - type: object
@@ -2023,10 +2341,15 @@ components:
             items:
               type: number
               format: double
+              exclusiveMinimum: 0.0
+              maximum: 1.0
+            maxItems: 3
+            minItems: 3
           kind:
             type: string
             enum:
             - box
+        additionalProperties: false
       - type: object
         required:
         - radius
@@ -2036,6 +2359,8 @@ components:
           half_height:
             type: number
             format: double
+            exclusiveMinimum: 0.0
+            maximum: 1.0
           kind:
             type: string
             enum:
@@ -2043,6 +2368,9 @@ components:
           radius:
             type: number
             format: double
+            exclusiveMinimum: 0.0
+            maximum: 1.0
+        additionalProperties: false
       - type: object
         required:
         - radius
@@ -2055,6 +2383,9 @@ components:
           radius:
             type: number
             format: double
+            exclusiveMinimum: 0.0
+            maximum: 1.0
+        additionalProperties: false
       - type: object
         required:
         - radius
@@ -2064,6 +2395,8 @@ components:
           half_height:
             type: number
             format: double
+            exclusiveMinimum: 0.0
+            maximum: 1.0
           kind:
             type: string
             enum:
@@ -2071,6 +2404,9 @@ components:
           radius:
             type: number
             format: double
+            exclusiveMinimum: 0.0
+            maximum: 1.0
+        additionalProperties: false
       - type: object
         required:
         - vertices
@@ -2083,8 +2419,12 @@ components:
               type: array
               items:
                 type: integer
-                format: int32
+                format: uint32
                 minimum: 0
+                maximum: 4294967295
+              maxItems: 3
+              minItems: 3
+            minItems: 1
           kind:
             type: string
             enum:
@@ -2096,6 +2436,9 @@ components:
               items:
                 type: number
                 format: double
+              maxItems: 3
+              minItems: 3
+        additionalProperties: false
       description: Dimensions in meters; cylinder and capsule axes run along the object's local y axis.
     Stamp:
       type: object
@@ -2106,13 +2449,15 @@ components:
       properties:
         nanosec:
           type: integer
-          format: int32
+          format: uint32
           description: In [0, 999999999].
           maximum: 999999999
           minimum: 0
         sec:
           type: integer
           format: int64
+          maximum: 9223372036854775807
+          minimum: -9223372036854775808
       additionalProperties: false
     Status:
       type: object
@@ -2137,6 +2482,7 @@ components:
           - 'null'
           format: double
           description: F of τ = F·R (N, > 0); default 22.2 (kettle_handle 15).
+          exclusiveMinimum: 0.0
         force_axis:
           type: string
           description: The gripper axis carrying the force; default the kind's (door_handle closing, kettle_handle pads, drawer_pull retract); custom needs one.
@@ -2176,6 +2522,7 @@ components:
           description: |-
             Smallest torque about the rotation axis, τ = F·R (N·m, ≥ 0); default door_handle 1,
             the others 0.
+          minimum: 0.0
         theta_max_deg:
           type:
           - number
@@ -2184,7 +2531,83 @@ components:
           description: |-
             Largest angle between the grasp's force direction and the task's (degrees, (0, 90]);
             default 30.
+          exclusiveMinimum: 0.0
+          maximum: 90.0
       additionalProperties: false
+      allOf:
+      - anyOf:
+        - properties:
+            kind:
+              not:
+                const: pick
+        - allOf:
+          - not:
+              properties:
+                model_id:
+                  not:
+                    type: 'null'
+              required:
+              - model_id
+          - not:
+              properties:
+                theta_max_deg:
+                  not:
+                    type: 'null'
+              required:
+              - theta_max_deg
+          - not:
+              properties:
+                tau_min_nm:
+                  not:
+                    type: 'null'
+              required:
+              - tau_min_nm
+          - not:
+              properties:
+                applied_force_n:
+                  not:
+                    type: 'null'
+              required:
+              - applied_force_n
+          - not:
+              properties:
+                force_axis:
+                  not:
+                    type: 'null'
+              required:
+              - force_axis
+          - not:
+              properties:
+                frame:
+                  not:
+                    type: 'null'
+              required:
+              - frame
+      - anyOf:
+        - properties:
+            kind:
+              not:
+                const: custom
+        - allOf:
+          - properties:
+              force_axis:
+                not:
+                  type: 'null'
+            required:
+            - force_axis
+          - anyOf:
+            - properties:
+                frame:
+                  not:
+                    type: 'null'
+              required:
+              - frame
+            - properties:
+                model_id:
+                  not:
+                    type: 'null'
+              required:
+              - model_id
     TaskFrame:
       type: object
       required:
@@ -2223,11 +2646,20 @@ components:
             type: number
             format: double
           description: The direction the grasp must push or pull in.
+          maxItems: 3
+          minItems: 3
+          not:
+            items:
+              maximum: 1e-9
+              minimum: -1e-9
+            type: array
         origin:
           type: array
           items:
             type: number
             format: double
+          maxItems: 3
+          minItems: 3
         rotation_axis:
           type:
           - array
@@ -2238,6 +2670,11 @@ components:
           description: The axis the part turns about; null or absent for a translation.
           maxItems: 3
           minItems: 3
+          not:
+            items:
+              maximum: 1e-9
+              minimum: -1e-9
+            type: array
       additionalProperties: false
     Trajectory:
       type: object
@@ -2299,8 +2736,9 @@ components:
           format: double
         first_sample:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         kind:
           type: string
           description: The part of the trajectory.
@@ -2310,8 +2748,9 @@ components:
           - close
         last_sample:
           type: integer
-          format: int32
+          format: uint32
           minimum: 0
+          maximum: 4294967295
         start_s:
           type: number
           format: double
@@ -2332,9 +2771,10 @@ components:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           description: 'What a collision hit: 0 the table, k ≥ 1 object k.'
           minimum: 0
+          maximum: 4294967295
         contacts:
           type: array
           items:
@@ -2350,9 +2790,10 @@ components:
           type:
           - integer
           - 'null'
-          format: int32
+          format: uint32
           description: Label of the object held.
           minimum: 0
+          maximum: 4294967295
         quality_mu:
           type:
           - number

@@ -88,16 +88,23 @@ impl GripperOverrides {
 }
 
 impl GripperGeometry {
+    /// The largest accepted length (m): every dimension is in (0, this], `finger_tip_z` within
+    /// ± this.
+    pub const MAX_SIZE: Real = 1.0;
+    /// The largest accepted mass (kg), in (0, this].
+    pub const MAX_MASS: Real = 50.0;
+
     /// Rejects dimensions that are non-finite, non-positive or physically absurd (> 1 m).
     pub fn validate(&self) -> Result<()> {
+        let size = Self::MAX_SIZE;
         // (name, value, upper bound, unit)
         let fields = [
-            ("max_width", self.max_width, 1.0, "m"),
-            ("finger_thickness", self.finger_thickness, 1.0, "m"),
-            ("finger_depth", self.finger_depth, 1.0, "m"),
-            ("finger_length", self.finger_length, 1.0, "m"),
-            ("palm_thickness", self.palm_thickness, 1.0, "m"),
-            ("mass", self.mass, 50.0, "kg"),
+            ("max_width", self.max_width, size, "m"),
+            ("finger_thickness", self.finger_thickness, size, "m"),
+            ("finger_depth", self.finger_depth, size, "m"),
+            ("finger_length", self.finger_length, size, "m"),
+            ("palm_thickness", self.palm_thickness, size, "m"),
+            ("mass", self.mass, Self::MAX_MASS, "kg"),
         ];
         for (name, value, max, unit) in fields {
             if !(value.is_finite() && value > 0.0 && value <= max) {
@@ -107,7 +114,7 @@ impl GripperGeometry {
                 ));
             }
         }
-        if !(self.finger_tip_z.is_finite() && self.finger_tip_z.abs() <= 1.0) {
+        if !(self.finger_tip_z.is_finite() && self.finger_tip_z.abs() <= size) {
             return Err(Error::invalid(
                 "gripper.finger_tip_z",
                 format!("must be finite and within ±1 m, got {}", self.finger_tip_z),

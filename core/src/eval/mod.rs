@@ -24,7 +24,9 @@ pub use request::{
     EvalLimits, EvalObject, EvalScene, EvalTarget, EvaluateRequest, GroundTruthInput, ObjectSource,
 };
 pub use stepping::Side;
-pub use verdict::{ClosingOutcome, Contact, EvalConfig, Verdict, VerdictReason};
+pub use verdict::{
+    ClosingOutcome, Contact, EvalConfig, MAX_FRICTION_THRESHOLD, Verdict, VerdictReason,
+};
 
 #[cfg(test)]
 mod tests;

@@ -7,6 +7,9 @@ use crate::math::{Point, Real, UnitVector};
 use crate::scene::{Label, Obstacle};
 
 /// Configuration of the closing simulation and of the success criterion.
+/// The largest friction coefficient a success may be asked to hold at, in (0, this].
+pub const MAX_FRICTION_THRESHOLD: Real = 10.0;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EvalConfig {
     /// Distance each finger advances per closing step (m): DESIGN.md §7 and the paper's §3.1
@@ -57,7 +60,12 @@ impl EvalConfig {
         // (name, value, lower bound exclusive, upper bound inclusive)
         let fields = [
             ("step", self.step, 1e-5, 0.01),
-            ("friction_threshold", self.friction_threshold, 0.0, 10.0),
+            (
+                "friction_threshold",
+                self.friction_threshold,
+                0.0,
+                MAX_FRICTION_THRESHOLD,
+            ),
             ("patch_spacing", self.patch_spacing, 1e-4, 0.02),
             ("contact_band", self.contact_band, 0.0, 0.02),
         ];

@@ -16,7 +16,7 @@ mod robot;
 pub use header::{Header, MAX_FRAME_ID_BYTES, Stamp};
 pub use plan::{Pipeline, PlanSwitches};
 pub use preprocess::{PreprocessConfig, PreprocessInput, Preprocessed, preprocess};
-pub use request::{Limits, PlanRequest, PlannerKind};
+pub use request::{Limits, MAX_CLEARANCE, PlanRequest, PlannerKind};
 pub use response::{CloudStats, GripperTranslation, ModelInfo, PlanResponse, PlannedGrasp};
 
 // The shared result types' former home, kept for the crates that import them from here.

@@ -36,6 +36,9 @@ impl PlannerKind {
     }
 }
 
+/// The largest gripper–obstacle clearance ε accepted (m).
+pub const MAX_CLEARANCE: Real = 0.1;
+
 /// One `/plan` call, in domain types.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanRequest {
@@ -133,10 +136,10 @@ impl PlanRequest {
                 ),
             ));
         }
-        if !(self.clearance.is_finite() && (0.0..=0.1).contains(&self.clearance)) {
+        if !(self.clearance.is_finite() && (0.0..=MAX_CLEARANCE).contains(&self.clearance)) {
             return Err(Error::invalid(
                 "clearance",
-                format!("must be in [0, 0.1] m, got {}", self.clearance),
+                format!("must be in [0, {MAX_CLEARANCE}] m, got {}", self.clearance),
             ));
         }
         if !self.viewpoint.iter().all(|v| v.is_finite()) {

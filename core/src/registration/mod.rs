@@ -26,7 +26,7 @@ pub use ppf::{
 };
 pub use register::{MAX_ICP_MODEL_POINTS, Registration, RegistrationConfig, register};
 pub use request::{
-    MAX_INLINE_MODEL_POINTS, ModelLibrary, ModelSource, RegisterRequest, RegisterResponse,
-    RegistrationModel, TableChoice, run_register,
+    MAX_ICP_ITERATIONS, MAX_INLINE_MODEL_POINTS, ModelLibrary, ModelSource, RegisterRequest,
+    RegisterResponse, RegistrationModel, TableChoice, run_register,
 };
 pub use scene::{PreparedScene, ScenePrepConfig, TableSource, prepare_scene};

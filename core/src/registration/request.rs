@@ -19,6 +19,8 @@ use crate::rng::SplitMix64;
 use crate::scene::surface::{sample_surface, thin};
 use crate::task::{FunctionalKind, FunctionalObject, TaskFrame};
 
+/// The most ICP steps per pass a request may ask for.
+pub const MAX_ICP_ITERATIONS: usize = 1000;
 /// Inline model clouds larger than this are refused (413): a model is an object, not a scene;
 /// the built-in models have 21 000–70 000 points at 3 mm.
 pub const MAX_INLINE_MODEL_POINTS: usize = 100_000;
@@ -241,10 +243,13 @@ pub fn run_register(
     limits: &DecodeLimits,
 ) -> Result<RegisterResponse> {
     let mut timings = Timings::default();
-    if request.icp_max_iterations == 0 || request.icp_max_iterations > 1000 {
+    if request.icp_max_iterations == 0 || request.icp_max_iterations > MAX_ICP_ITERATIONS {
         return Err(Error::invalid(
             "icp_max_iterations",
-            format!("must be in 1..=1000, got {}", request.icp_max_iterations),
+            format!(
+                "must be in 1..={MAX_ICP_ITERATIONS}, got {}",
+                request.icp_max_iterations
+            ),
         ));
     }
     let raw = timings.measure("decode", || request.cloud.decode(limits))?;

@@ -3,9 +3,10 @@
 use crate::error::{Error, Result};
 use crate::math::{Point, Pose, Real, UnitVector, Vector};
 
-/// Vectors shorter than this (in the request's units) have no direction: a zero-length axis or
-/// force direction is refused rather than normalized into noise.
-const MIN_DIRECTION_NORM: Real = 1e-9;
+/// Vectors whose every component is within this of zero have no direction: a zero-length axis or
+/// force direction is refused rather than normalized into noise. The rule is per component, not
+/// on the norm, so that the REST contract can state it exactly (as for a plane's normal).
+pub const MIN_DIRECTION_COMPONENT: Real = 1e-9;
 
 /// What the task needs from a grasp, in the object frame (eq. 2.13's f_req and rotation axis).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,8 +45,8 @@ pub fn task_frame(
         ));
     }
     let direction = |field: &str, v: Vector| -> Result<UnitVector> {
-        let norm = v.norm();
-        if !(norm.is_finite() && norm > MIN_DIRECTION_NORM) {
+        let largest = v.amax();
+        if !(v.iter().all(|c| c.is_finite()) && largest > MIN_DIRECTION_COMPONENT) {
             return Err(Error::invalid(
                 field,
                 format!(
@@ -54,7 +55,10 @@ pub fn task_frame(
                 ),
             ));
         }
-        Ok(UnitVector::new_unchecked(v / norm))
+        // Divided by the largest component first, so that |v| stays finite for components
+        // near f64::MAX.
+        let scaled = v / largest;
+        Ok(UnitVector::new_unchecked(scaled / scaled.norm()))
     };
     Ok(TaskFrame {
         origin,
@@ -69,6 +73,21 @@ pub fn task_frame(
 mod tests {
     use super::*;
     use crate::task::{ForceAxis, TaskKind, TaskParams, resolve_task};
+
+    #[test]
+    fn directions_are_judged_per_component_and_huge_ones_normalize() {
+        let tiny = MIN_DIRECTION_COMPONENT;
+        assert!(task_frame(Point::origin(), Vector::new(tiny, tiny, 0.0), None).is_err());
+        let f = task_frame(Point::origin(), Vector::new(2.0 * tiny, 0.0, 0.0), None).unwrap();
+        assert!((f.force_direction.x - 1.0).abs() < 1e-12);
+        let huge = Vector::new(f64::MAX, f64::MAX, 0.0);
+        let f = task_frame(Point::origin(), Vector::z(), Some(huge)).unwrap();
+        let axis = f.rotation_axis.unwrap();
+        assert!(
+            (axis.x - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12,
+            "{axis:?}"
+        );
+    }
 
     #[test]
     fn frames_refuse_zero_length_directions_and_normalize_the_rest() {

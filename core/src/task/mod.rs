@@ -33,10 +33,10 @@ pub use filter::{
     FOCUS_RADIUS, FrameSource, ObjectRegistration, TASK_APPROACH_TURNS, TaskGeometry, TaskReport,
     focus_samples, reject_reason, task_approaches, task_axes, task_filter, task_score,
 };
-pub use frame::{TaskFrame, task_frame};
+pub use frame::{MIN_DIRECTION_COMPONENT, TaskFrame, task_frame};
 pub use functional::{FunctionalObject, FunctionalPart};
 pub use kind::{FunctionalKind, TaskKind};
 pub use locate::{MIN_PART_FITNESS, MIN_REGISTRATION_FITNESS, functional_group, locate_task};
 pub use part::{PART_TOLERANCE, PartGeometry};
-pub use request::{PlanTask, TaskParams, resolve_task};
+pub use request::{MAX_THETA_MAX_DEG, PlanTask, TaskParams, resolve_task};
 pub use truth::{FunctionalTruth, TRUTH_FORMAT};

@@ -45,6 +45,10 @@ pub struct PlanTask {
     pub frame: Option<TaskFrame>,
 }
 
+/// The largest θ_max a request may set (degrees): a force at a right angle to the task's does
+/// nothing for it.
+pub const MAX_THETA_MAX_DEG: Real = 90.0;
+
 /// Resolves `kind` with `params`: `None` for `pick`, an error naming the field for anything out
 /// of range or missing.
 pub fn resolve_task(kind: TaskKind, params: &TaskParams) -> Result<Option<PlanTask>> {
@@ -98,10 +102,10 @@ pub fn resolve_task(kind: TaskKind, params: &TaskParams) -> Result<Option<PlanTa
     }
     if let Some(deg) = theta_max_deg {
         // Checked here in degrees so that the message quotes the number the caller sent.
-        if !(deg.is_finite() && deg > 0.0 && deg <= 90.0) {
+        if !(deg.is_finite() && deg > 0.0 && deg <= MAX_THETA_MAX_DEG) {
             return Err(Error::invalid(
                 "task.theta_max_deg",
-                format!("must be in (0, 90], got {deg}"),
+                format!("must be in (0, {MAX_THETA_MAX_DEG}], got {deg}"),
             ));
         }
         descriptor.theta_max = deg.to_radians();

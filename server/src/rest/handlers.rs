@@ -23,6 +23,7 @@ use crate::metrics::Metrics;
         (status = 200, description = "Ranked grasps (possibly none) and the rejection counts", body = dto::PlanResponse),
         (status = 400, description = "Malformed request, empty or invalid cloud, unknown name", body = dto::ErrorBody),
         (status = 401, description = "The server requires a bearer token and the call lacks it or presents another", body = dto::ErrorBody, headers(("WWW-Authenticate" = String, description = "`Bearer realm=\"graspd\"`"))),
+        (status = 404, description = "A task's model_id the server does not know", body = dto::ErrorBody),
         (status = 413, description = "Body or cloud over the documented limits", body = dto::ErrorBody),
         (status = 408, description = "The body arrived below 500 bytes a second after the client timeout", body = dto::ErrorBody),
         (status = 422, description = "Well formed but not supported", body = dto::ErrorBody),
@@ -57,6 +58,7 @@ pub async fn plan(
         (status = 404, description = "An object_id the server does not know", body = dto::ErrorBody),
         (status = 413, description = "Body, grasps, objects, mesh size, cloud or work budget (closing queries, ground truth × grasps) over the documented limits", body = dto::ErrorBody),
         (status = 408, description = "The body arrived below 500 bytes a second after the client timeout", body = dto::ErrorBody),
+        (status = 422, description = "Well formed but not supported", body = dto::ErrorBody),
         (status = 503, description = "Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds", body = dto::ErrorBody, headers(("Retry-After" = u64, description = "Seconds until a retry is likely to be admitted"))),
         (status = 504, description = "Evaluation took longer than the request timeout", body = dto::ErrorBody),
     )

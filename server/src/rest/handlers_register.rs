@@ -24,6 +24,7 @@ use crate::error::ServiceError;
         (status = 404, description = "Unknown model_id", body = dto::ErrorBody),
         (status = 413, description = "Body, scene or inline model over the limits", body = dto::ErrorBody),
         (status = 408, description = "The body arrived below 500 bytes a second after the client timeout", body = dto::ErrorBody),
+        (status = 422, description = "Well formed but not supported", body = dto::ErrorBody),
         (status = 503, description = "Every slot busy and the queue full, or no slot freed within the queue wait: retry after `Retry-After` seconds", body = dto::ErrorBody, headers(("Retry-After" = u64, description = "Seconds until a retry is likely to be admitted"))),
         (status = 504, description = "Registration took longer than the request timeout", body = dto::ErrorBody),
     )
