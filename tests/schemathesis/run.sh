@@ -5,8 +5,9 @@
 # $SCHEMATHESIS_VENV overrides it), then runs every check of Schemathesis on the repository's
 # openapi.yaml with the settings of schemathesis.toml (fixed seed, bounded examples) and the
 # repairs of hooks.py, in the examples and fuzzing phases: the coverage phase derives its cases
-# from every keyword of the schema and takes over 9 minutes on 2 cores against the debug server. Exits non-zero on any failure; the JUnit report is kept in REPORT_DIR
-# (default a new temporary directory, printed at the end).
+# from every keyword of the schema and takes over 9 minutes on 2 cores against the debug server.
+# Exits non-zero on any failure; the JUnit report is kept in REPORT_DIR (default a new temporary
+# directory, printed at the end).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
