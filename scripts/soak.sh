@@ -38,17 +38,11 @@ http_port=18490
 grpc_port=50490
 server="http://127.0.0.1:${http_port}"
 [ ${#transport_flags[@]} -gt 0 ] && server="http://127.0.0.1:${grpc_port}"
-log="$out/graspd.log"
-"$bin_dir/graspd" --http-addr "127.0.0.1:${http_port}" --grpc-addr "127.0.0.1:${grpc_port}" \
-  --log-format json "${server_flags[@]}" >"$log" 2>&1 &
-server_pid=$!
+. scripts/lib/graspd.sh
 sampler_pid=
-trap 'kill "$sampler_pid" 2>/dev/null || true; kill -TERM "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
-for _ in $(seq 1 150); do
-  curl -fsS "http://127.0.0.1:${http_port}/readyz" >/dev/null 2>&1 && break
-  kill -0 "$server_pid" 2>/dev/null || { echo "graspd exited early:"; cat "$log"; exit 1; }
-  sleep 0.2
-done
+trap 'kill "$sampler_pid" 2>/dev/null || true; stop_graspd' EXIT
+start_graspd "$bin_dir/graspd" "$out/graspd.log" "$http_port" "$grpc_port" --log-format json \
+  "${server_flags[@]}"
 request="$out/request.json"
 echo '{"max_grasps": 10}' >"$request"
 load() {
