@@ -28,6 +28,7 @@ pub struct RegisterRequest {
     pub model_cloud: Option<Cloud>,
     /// T_init, model → scene, 16 row-major numbers.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 16, max_items = 16)]
     pub init_pose: Option<Vec<f64>>,
     /// Matching tolerance coefficient of eq. 2.9; default 0.6.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -501,10 +501,6 @@ fn rules() -> Vec<(Vec<&'static str>, Value)> {
             json!({"minItems": 1, "items": {"minItems": 3, "maxItems": 3}}),
         ),
         (
-            property("RegisterRequest", "init_pose"),
-            json!({"minItems": 16, "maxItems": 16}),
-        ),
-        (
             property("RegisterRequest", "icp_max_iterations"),
             json!({"minimum": 1, "maximum": MAX_ICP_ITERATIONS}),
         ),
